@@ -1,0 +1,152 @@
+use super::*;
+
+const MINIMAL: &str = r#"
+name = "t"
+duration_s = 10.0
+[own_ship]
+start = { north_m = 0.0, east_m = 0.0 }
+waypoints = [{ north_m = 1000.0, east_m = 0.0 }]
+speed_mps = 7.0
+"#;
+
+fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+    let file = Path::new("x.toml");
+    let s = Scenario::parse(text, file)?;
+    s.validate(file)?;
+    Ok(s)
+}
+
+#[test]
+fn minimal_file_gets_documented_defaults() {
+    let s = parse(MINIMAL).unwrap();
+    assert_eq!(s.clock.mode, ClockMode::Lockstep);
+    assert_eq!(s.clock.plant_rate_hz, 50.0);
+    assert_eq!(s.controller.kind, ControllerName::Pid);
+    assert_eq!(s.los.lookahead_m, 66.7);
+    assert!(s.targets.is_empty());
+    assert_eq!(s.own_ship.path(), vec![[0.0, 0.0], [1000.0, 0.0]]);
+    assert_eq!(s.own_ship.leg_speeds(), vec![7.0]);
+}
+
+#[test]
+fn unknown_key_names_file_key_and_line() {
+    let text = MINIMAL.replace("speed_mps = 7.0", "speed_mps = 7.0\nturbo = true");
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(e.starts_with("x.toml: key `own_ship"), "{e}");
+    assert!(e.contains("unknown field `turbo`"), "{e}");
+    assert!(e.contains("line "), "{e}");
+}
+
+#[test]
+fn wrong_type_names_the_full_key() {
+    let text = MINIMAL.replace(
+        "east_m = 0.0 }\nwaypoints",
+        "east_m = \"west\" }\nwaypoints",
+    );
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(e.contains("key `own_ship.start.east_m`"), "{e}");
+    assert!(e.contains("expected f64"), "{e}");
+}
+
+#[test]
+fn out_of_range_values_say_what_was_expected() {
+    let text = MINIMAL.replace("duration_s = 10.0", "duration_s = -1.0");
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("key `duration_s`: expected a number with 0 < x"),
+        "{e}"
+    );
+    assert!(e.contains("found -1"), "{e}");
+
+    let text = format!("{MINIMAL}\n[clock]\nmode = \"sometimes\"\n");
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(e.contains("key `clock.mode`"), "{e}");
+    assert!(e.contains("lockstep") && e.contains("realtime"), "{e}");
+}
+
+#[test]
+fn too_many_targets_is_refused_with_the_capacity() {
+    let mut text = MINIMAL.to_string();
+    for i in 0..=MAX_TARGETS {
+        text.push_str(&format!(
+            "[[targets]]\nid = {i}\nspeed_mps = 3.0\nstart = {{ north_m = 0.0, east_m = 500.0, heading_deg = 0.0 }}\n"
+        ));
+    }
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(e.contains(&format!("at most {MAX_TARGETS} targets")), "{e}");
+}
+
+#[test]
+fn duplicate_target_ids_and_missing_paths_are_refused() {
+    let t = "[[targets]]\nid = 1\nspeed_mps = 3.0\nstart = { north_m = 0.0, east_m = 500.0 }\n";
+    let e = parse(&format!("{MINIMAL}{t}{t}")).unwrap_err().to_string();
+    assert!(
+        e.contains("key `targets[1].id`: expected a unique id"),
+        "{e}"
+    );
+    let e = parse(&format!("{MINIMAL}[[targets]]\nid = 1\nspeed_mps = 3.0\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("key `targets[0]`: expected a start state or waypoints"),
+        "{e}"
+    );
+}
+
+#[test]
+fn empty_waypoints_and_missing_chart_are_refused() {
+    let text = MINIMAL.replace(
+        "waypoints = [{ north_m = 1000.0, east_m = 0.0 }]",
+        "waypoints = []",
+    );
+    let e = parse(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("key `own_ship.waypoints`: expected at least one waypoint"),
+        "{e}"
+    );
+    let e = parse(&format!(
+        "{MINIMAL}[chart]\npath = \"/nonexistent/chart\"\n"
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("key `chart.path`"), "{e}");
+}
+
+#[test]
+fn resolved_scenario_round_trips_through_toml() {
+    let mut s = parse(&format!(
+        "{MINIMAL}[[targets]]\nid = 4\nspeed_mps = 3.0\nwaypoints = [{{ north_m = 5.0, east_m = 6.0 }}, {{ north_m = 7.0, east_m = 8.0, speed_mps = 2.0 }}]\n[disturbances.wind]\nspeed_mps = 10.0\ndirection_deg = 90.0\ngauss_markov = {{}}\n"
+    ))
+    .unwrap();
+    s.apply(&Overrides {
+        controller: Some(ControllerName::Pid),
+        clock: Some(ClockMode::Realtime),
+        time_scale: Some(10.0),
+    });
+    let back = parse(&s.to_toml()).unwrap();
+    assert_eq!(back, s);
+    assert_eq!(back.clock.mode, ClockMode::Realtime);
+    assert_eq!(
+        back.disturbances
+            .wind
+            .unwrap()
+            .gauss_markov
+            .unwrap()
+            .speed_sigma,
+        0.005
+    );
+}
+
+#[test]
+fn garbage_never_panics() {
+    for text in [
+        "",
+        "=",
+        "name = 3",
+        "[[[",
+        "duration_s = nan\nname='a'",
+        "\u{0}",
+    ] {
+        assert!(parse(text).is_err());
+    }
+}

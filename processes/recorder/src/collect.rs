@@ -1,0 +1,135 @@
+//! Turns received samples into [`RunData`] for the summary and the plots (no IPC here).
+
+use crate::run_data::{OwnSample, RefSample, RunData, TargetSample, TargetTrack};
+use fairway_scenario::Scenario;
+use fairway_types::{ControlCommand, Heartbeat, ProcessRole, TargetShips, VesselStateSample};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+const NS: f64 = 1e-9;
+
+/// Health statistics of one process, as reported in `summary.json` under `processes`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct ProcessHealth {
+    /// Heartbeats received.
+    pub heartbeats: u64,
+    /// Samples the process counted as malformed and skipped (last report).
+    pub samples_skipped: u64,
+    /// Errors the process survived (last report).
+    pub errors: u64,
+    /// Main-loop cycles (last report).
+    pub cycles: u64,
+}
+
+/// Accumulates a run.
+#[derive(Debug, Default)]
+pub struct Collector {
+    run: RunData,
+    health: BTreeMap<&'static str, ProcessHealth>,
+}
+
+impl Collector {
+    /// Starts a run of `scenario`.
+    pub fn new(scenario: &Scenario) -> Self {
+        let targets = scenario
+            .targets
+            .iter()
+            .map(|t| TargetTrack {
+                id: t.id,
+                length_m: t.length_m,
+                samples: Vec::new(),
+                waypoints: t
+                    .start
+                    .iter()
+                    .map(|s| [s.north_m, s.east_m])
+                    .chain(t.waypoints.iter().map(|w| [w.north_m, w.east_m]))
+                    .collect(),
+            })
+            .collect();
+        Self {
+            run: RunData {
+                scenario: scenario.name.clone(),
+                controller: scenario.controller.kind.as_str().to_string(),
+                clock: scenario.clock.mode.to_string(),
+                own_waypoints: scenario.own_ship.path(),
+                own_length_m: 8.45,
+                targets,
+                ..Default::default()
+            },
+            health: BTreeMap::new(),
+        }
+    }
+
+    /// A true own-ship state at `sim_time_ns`.
+    pub fn own_truth(&mut self, sim_time_ns: u64, s: &VesselStateSample) {
+        self.run.own.push(OwnSample {
+            t_s: sim_time_ns as f64 * NS,
+            north_m: s.north_m,
+            east_m: s.east_m,
+            heading_rad: s.heading_rad,
+            surge_mps: s.surge_mps,
+            sway_mps: s.sway_mps,
+            yaw_rate_radps: s.yaw_rate_radps,
+        });
+    }
+
+    /// The command in charge (its references are what the state should follow).
+    pub fn command(&mut self, sim_time_ns: u64, c: &ControlCommand) {
+        self.run.refs.push(RefSample {
+            t_s: sim_time_ns as f64 * NS,
+            heading_des_rad: c.heading_ref_rad,
+            surge_des_mps: c.surge_ref_mps,
+            yaw_rate_des_radps: c.yaw_rate_ref_radps,
+        });
+    }
+
+    /// True target states; a target not in the scenario is added as it appears.
+    pub fn targets(&mut self, sim_time_ns: u64, t: &TargetShips) {
+        for ship in t.valid() {
+            let idx = match self.run.targets.iter().position(|x| x.id == ship.id) {
+                Some(i) => i,
+                None => {
+                    self.run.targets.push(TargetTrack {
+                        id: ship.id,
+                        length_m: ship.length_m,
+                        ..Default::default()
+                    });
+                    self.run.targets.len() - 1
+                }
+            };
+            self.run.targets[idx].samples.push(TargetSample {
+                t_s: sim_time_ns as f64 * NS,
+                north_m: ship.north_m,
+                east_m: ship.east_m,
+                heading_rad: ship.heading_rad,
+                speed_mps: ship.speed_mps,
+            });
+        }
+    }
+
+    /// A heartbeat.
+    pub fn heartbeat(&mut self, h: &Heartbeat) {
+        let name = ProcessRole::from_u32(h.role).map_or("unknown", ProcessRole::name);
+        let e = self.health.entry(name).or_default();
+        e.heartbeats += 1;
+        e.samples_skipped = h.samples_skipped;
+        e.errors = h.errors;
+        e.cycles = h.cycles;
+    }
+
+    /// Health per process.
+    pub fn health(&self) -> &BTreeMap<&'static str, ProcessHealth> {
+        &self.health
+    }
+
+    /// Ends the run.
+    pub fn finish(
+        mut self,
+        wall_time_s: f64,
+        completed: bool,
+    ) -> (RunData, BTreeMap<&'static str, ProcessHealth>) {
+        self.run.wall_time_s = wall_time_s;
+        self.run.completed = completed;
+        (self.run, self.health)
+    }
+}

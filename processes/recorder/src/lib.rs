@@ -1,0 +1,15 @@
+//! The recorder: logs every sample of a run to MCAP and, at the end, writes `summary.json`,
+//! `trajectory.png` and `states.png`.
+//!
+//! Layers: [`run_data`] (plain collected data), [`metrics`] (the summary), [`plots`],
+//! [`log`] (the MCAP format, documented there), [`collect`] (samples to run data) — none of
+//! them knows IPC — and [`ports`], the adapter to the bus.
+
+#![warn(missing_docs)]
+
+pub mod collect;
+pub mod log;
+pub mod metrics;
+pub mod plots;
+pub mod ports;
+pub mod run_data;

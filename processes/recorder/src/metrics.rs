@@ -1,0 +1,622 @@
+//! End-of-run metrics: collision, CPA per target, goal, cross-track error, as `summary.json`.
+//!
+//! Everything here is a pure function of a [`RunData`]; no IPC, no clock. Distances are between ship
+//! centres (hull extent is not subtracted), in the NED metres the run was recorded in.
+//!
+//! No NaN or infinity is ever written: a quantity that cannot be computed (no samples, no targets,
+//! no waypoints) is `null` where the contract allows it and `0` otherwise, as each field documents.
+//! Non-finite samples (a diverged simulation) are skipped, not propagated.
+//!
+//! ```
+//! use fairway_recorder::metrics::{summarize, Thresholds};
+//! use fairway_recorder::run_data::RunData;
+//!
+//! let summary = summarize(&RunData::default(), &Thresholds::default());
+//! assert!(!summary.goal_reached);
+//! let json = serde_json::to_string(&summary).unwrap();
+//! assert!(json.contains("\"time_to_goal_s\":null"));
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use crate::run_data::{RunData, TargetSample};
+
+/// Hull length of the Telemetron, the own ship of the paper's scenarios \[m\].
+pub const TELEMETRON_LENGTH_M: f64 = 8.45;
+
+/// Goal radius in own-ship lengths (colav-simulator: goal reached within 7 L of the last waypoint).
+pub const GOAL_RADIUS_IN_LENGTHS: f64 = 7.0;
+
+/// Pass/fail distances of a run. All centre-to-centre, in metres.
+///
+/// Defaults are the small-craft lines of the literature (NTNU evaluator) and the paper's own ship:
+/// collision 30 m, near miss 50 m, minimum CPA 100 m, goal radius 7 L = 59.15 m for L = 8.45 m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Thresholds {
+    /// A target centre within this distance at any time is a collision \[m\].
+    pub collision_m: f64,
+    /// A CPA at or below this distance is a near miss \[m\].
+    pub near_miss_m: f64,
+    /// A CPA below this distance fails the minimum-CPA line \[m\].
+    pub min_cpa_m: f64,
+    /// The own ship within this distance of the last waypoint has reached the goal \[m\].
+    pub goal_radius_m: f64,
+}
+
+impl Thresholds {
+    /// Default lines with the goal radius set to 7 own-ship lengths.
+    ///
+    /// The radius is rounded to the centimetre so that it reads as, e.g., `59.15` in the summary
+    /// rather than `59.14999999999999` (7 * 8.45 in binary floating point).
+    pub fn for_own_length(length_m: f64) -> Self {
+        Self {
+            collision_m: 30.0,
+            near_miss_m: 50.0,
+            min_cpa_m: 100.0,
+            goal_radius_m: (GOAL_RADIUS_IN_LENGTHS * length_m * 100.0).round() / 100.0,
+        }
+    }
+
+    /// Checks that every distance is finite and non-negative.
+    ///
+    /// ## Errors
+    /// [`ThresholdsValidateError::Invalid`] naming the first offending field.
+    pub fn validate(&self) -> Result<(), ThresholdsValidateError> {
+        let fields = [
+            ("collision_m", self.collision_m),
+            ("near_miss_m", self.near_miss_m),
+            ("min_cpa_m", self.min_cpa_m),
+            ("goal_radius_m", self.goal_radius_m),
+        ];
+        match fields.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some(&(field, value)) => Err(ThresholdsValidateError::Invalid { field, value }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Self::for_own_length(TELEMETRON_LENGTH_M)
+    }
+}
+
+/// Why a [`Thresholds`] was rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ThresholdsValidateError {
+    /// A distance was negative, NaN or infinite.
+    #[error("threshold `{field}` must be a finite distance >= 0 m, got {value}")]
+    Invalid {
+        /// The offending field name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// Unsigned cross-track error statistics \[m\].
+///
+/// Per own sample: the distance to the path polyline `own_waypoints` (minimum over its segments,
+/// unsigned), from the first sample up to and including the first sample inside the goal radius;
+/// after that the boat loiters and the distance would mean nothing. All three are 0 when there is
+/// no usable sample (no own samples or no waypoints).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct CrossTrackError {
+    /// Mean of |e| \[m\].
+    pub mean_abs: f64,
+    /// Maximum of |e| \[m\].
+    pub max_abs: f64,
+    /// Root mean square of e \[m\].
+    pub rms: f64,
+    /// Number of own samples that entered the statistics (extra key).
+    pub samples: usize,
+}
+
+/// Realised closest approach to one target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TargetSummary {
+    /// Target id.
+    pub id: u32,
+    /// Realised minimum centre distance over the run \[m\]; `null` if the target has no sample
+    /// overlapping the own ship's time span.
+    pub cpa_m: Option<f64>,
+    /// Own-sample time of that minimum (the first, on ties) \[s\]; `null` with `cpa_m`.
+    pub t_cpa_s: Option<f64>,
+    /// `cpa_m <= near_miss_m` (a collision is a near miss too).
+    pub near_miss: bool,
+    /// `cpa_m < min_cpa_m`.
+    pub cpa_below_min: bool,
+    /// `cpa_m <= collision_m` (extra key).
+    pub collision: bool,
+}
+
+/// The content of `summary.json`. Field names are a contract with downstream tooling.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// Clock mode.
+    pub clock: String,
+    /// Time of the last own sample \[s\]; 0 for a run without own samples.
+    pub sim_time_s: f64,
+    /// Wall-clock duration \[s\]; 0 if the recorded value was not finite.
+    pub wall_time_s: f64,
+    /// Whether the run ran to its planned end.
+    pub completed: bool,
+    /// Any target centre within `collision_m` at any own sample time.
+    pub collision: bool,
+    /// Ran aground; `null` until a chart check fills [`RunData::grounded`].
+    pub grounded: Option<bool>,
+    /// Own ship within `goal_radius_m` of the last waypoint at any sample; false without waypoints.
+    pub goal_reached: bool,
+    /// First sample time inside the goal radius \[s\]; `null` if never reached.
+    pub time_to_goal_s: Option<f64>,
+    /// Minimum of the targets' `cpa_m` \[m\]; `null` without targets (or without overlapping samples).
+    pub min_target_distance_m: Option<f64>,
+    /// Closest approach to a grounding hazard \[m\]; `null` until a chart check fills it.
+    pub min_grounding_distance_m: Option<f64>,
+    /// Cross-track error statistics over the transit.
+    pub cross_track_error_m: CrossTrackError,
+    /// One entry per target, in the order of [`RunData::targets`].
+    pub targets: Vec<TargetSummary>,
+    /// The lines the flags above were judged against.
+    pub thresholds: Thresholds,
+}
+
+impl Summary {
+    /// Pretty-printed JSON, as written to `summary.json`.
+    ///
+    /// ## Errors
+    /// Only if serde_json fails to serialise, which this plain structure does not provoke.
+    pub fn to_json_pretty(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(self)
+    }
+}
+
+/// Computes the run's [`Summary`] against `th`. Never panics; see the module doc for empty input.
+pub fn summarize(run: &RunData, th: &Thresholds) -> Summary {
+    let sim_time_s = run
+        .last_own_time_s()
+        .filter(|t| t.is_finite())
+        .unwrap_or(0.0);
+
+    // Index of the first own sample inside the goal radius.
+    let goal_idx = run.goal().and_then(|goal| {
+        run.own
+            .iter()
+            .position(|s| dist([s.north_m, s.east_m], goal) <= th.goal_radius_m)
+    });
+    let time_to_goal_s = goal_idx.map(|i| run.own[i].t_s).filter(|t| t.is_finite());
+
+    let transit = match goal_idx {
+        Some(i) => &run.own[..=i],
+        None => &run.own[..],
+    };
+    let cross_track_error_m = cross_track_stats(
+        transit
+            .iter()
+            .filter_map(|s| distance_to_polyline([s.north_m, s.east_m], &run.own_waypoints)),
+    );
+
+    let targets: Vec<TargetSummary> = run
+        .targets
+        .iter()
+        .map(|track| {
+            let cpa = closest_approach(run, &track.samples);
+            let cpa_m = cpa.map(|(d, _)| d);
+            TargetSummary {
+                id: track.id,
+                cpa_m,
+                t_cpa_s: cpa.map(|(_, t)| t),
+                near_miss: cpa_m.is_some_and(|d| d <= th.near_miss_m),
+                cpa_below_min: cpa_m.is_some_and(|d| d < th.min_cpa_m),
+                collision: cpa_m.is_some_and(|d| d <= th.collision_m),
+            }
+        })
+        .collect();
+
+    let min_target_distance_m = targets.iter().filter_map(|t| t.cpa_m).reduce(f64::min);
+
+    Summary {
+        scenario: run.scenario.clone(),
+        controller: run.controller.clone(),
+        clock: run.clock.clone(),
+        sim_time_s,
+        wall_time_s: if run.wall_time_s.is_finite() {
+            run.wall_time_s
+        } else {
+            0.0
+        },
+        completed: run.completed,
+        collision: targets.iter().any(|t| t.collision),
+        grounded: run.grounded,
+        goal_reached: time_to_goal_s.is_some(),
+        time_to_goal_s,
+        min_target_distance_m,
+        min_grounding_distance_m: run.min_grounding_distance_m.filter(|d| d.is_finite()),
+        cross_track_error_m,
+        targets,
+        thresholds: *th,
+    }
+}
+
+/// Minimum centre distance to a target and its own-sample time, `(distance_m, t_s)`.
+///
+/// The target is interpolated to each own sample time; own times outside the target's sampled span
+/// are skipped rather than extrapolated.
+fn closest_approach(run: &RunData, target: &[TargetSample]) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for s in &run.own {
+        let Some(p) = target_position_at(target, s.t_s) else {
+            continue;
+        };
+        let d = dist([s.north_m, s.east_m], p);
+        // Strict `<` keeps the first time of a tied minimum.
+        if d.is_finite() && best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, s.t_s));
+        }
+    }
+    best
+}
+
+/// Target position `[north_m, east_m]` at `t_s`, linear between the bracketing samples.
+///
+/// `None` outside the sampled span, for an empty track, or a non-finite time.
+pub(crate) fn target_position_at(samples: &[TargetSample], t_s: f64) -> Option<[f64; 2]> {
+    let i = samples.partition_point(|s| s.t_s < t_s);
+    if let Some(s) = samples.get(i).filter(|s| s.t_s == t_s) {
+        return Some([s.north_m, s.east_m]);
+    }
+    if i == 0 || i == samples.len() {
+        return None;
+    }
+    // Here samples[i-1].t_s < t_s < samples[i].t_s, so the span is positive.
+    let (a, b) = (&samples[i - 1], &samples[i]);
+    let w = (t_s - a.t_s) / (b.t_s - a.t_s);
+    Some([
+        a.north_m + w * (b.north_m - a.north_m),
+        a.east_m + w * (b.east_m - a.east_m),
+    ])
+}
+
+/// Unsigned distance from `p` to the polyline through `path` (min over segments) \[m\].
+///
+/// A single waypoint is a point; `None` for an empty path or a non-finite result.
+pub(crate) fn distance_to_polyline(p: [f64; 2], path: &[[f64; 2]]) -> Option<f64> {
+    let d = match path {
+        [] => return None,
+        [only] => dist(p, *only),
+        _ => path
+            .windows(2)
+            .map(|w| distance_to_segment(p, w[0], w[1]))
+            .fold(f64::INFINITY, f64::min),
+    };
+    d.is_finite().then_some(d)
+}
+
+fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    if len2 == 0.0 {
+        return dist(p, a);
+    }
+    let s = (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0);
+    dist(p, [a[0] + s * ab[0], a[1] + s * ab[1]])
+}
+
+fn cross_track_stats(errors_m: impl Iterator<Item = f64>) -> CrossTrackError {
+    let (mut n, mut sum, mut sum2, mut max) = (0usize, 0.0, 0.0, 0.0_f64);
+    for e in errors_m {
+        let e = e.abs();
+        n += 1;
+        sum += e;
+        sum2 += e * e;
+        max = max.max(e);
+    }
+    if n == 0 {
+        return CrossTrackError::default();
+    }
+    let nf = n as f64;
+    CrossTrackError {
+        mean_abs: sum / nf,
+        max_abs: max,
+        rms: (sum2 / nf).sqrt(),
+        samples: n,
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run_data::{OwnSample, TargetTrack};
+
+    const TOL: f64 = 1e-9;
+
+    fn own_at(t_s: f64, north_m: f64, east_m: f64) -> OwnSample {
+        OwnSample {
+            t_s,
+            north_m,
+            east_m,
+            ..Default::default()
+        }
+    }
+
+    fn tgt(t_s: f64, north_m: f64, east_m: f64) -> TargetSample {
+        TargetSample {
+            t_s,
+            north_m,
+            east_m,
+            ..Default::default()
+        }
+    }
+
+    /// Own ship northbound at 5 m/s along East = `east_m`, 1 s samples, 0..=`t_end_s`.
+    fn northbound(east_m: f64, t_end_s: usize) -> Vec<OwnSample> {
+        (0..=t_end_s)
+            .map(|k| own_at(k as f64, 5.0 * k as f64, east_m))
+            .collect()
+    }
+
+    fn static_pair(target_east_m: f64) -> RunData {
+        RunData {
+            own: vec![own_at(0.0, 0.0, 0.0), own_at(1.0, 0.0, 0.0)],
+            targets: vec![TargetTrack {
+                id: 7,
+                samples: vec![tgt(0.0, 0.0, target_east_m), tgt(1.0, 0.0, target_east_m)],
+                ..Default::default()
+            }],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn constant_offset_gives_constant_cross_track_error() {
+        let run = RunData {
+            own: northbound(5.0, 100),
+            own_waypoints: vec![[0.0, 0.0], [10_000.0, 0.0]],
+            ..Default::default()
+        };
+        let x = summarize(&run, &Thresholds::default()).cross_track_error_m;
+        assert_eq!(x.samples, 101);
+        assert!((x.mean_abs - 5.0).abs() < TOL);
+        assert!((x.max_abs - 5.0).abs() < TOL);
+        assert!((x.rms - 5.0).abs() < TOL);
+    }
+
+    #[test]
+    fn alternating_offset_gives_known_mean_max_rms() {
+        // +3 m and -4 m (port/starboard) alternately: mean |e| 3.5, max 4, rms sqrt(12.5).
+        let own: Vec<_> = (0..100)
+            .map(|k| own_at(k as f64, k as f64, if k % 2 == 0 { 3.0 } else { -4.0 }))
+            .collect();
+        let run = RunData {
+            own,
+            own_waypoints: vec![[-10.0, 0.0], [1000.0, 0.0]],
+            ..Default::default()
+        };
+        let x = summarize(&run, &Thresholds::default()).cross_track_error_m;
+        assert!((x.mean_abs - 3.5).abs() < TOL);
+        assert!((x.max_abs - 4.0).abs() < TOL);
+        assert!((x.rms - 12.5_f64.sqrt()).abs() < TOL);
+    }
+
+    #[test]
+    fn polyline_distance_takes_nearest_segment_and_clamps_ends() {
+        let path = [[0.0, 0.0], [100.0, 0.0], [100.0, 100.0]];
+        // Near the second leg.
+        assert!((distance_to_polyline([90.0, 50.0], &path).unwrap() - 10.0).abs() < TOL);
+        // Beyond the start: distance to the start point, not to the infinite line.
+        assert!((distance_to_polyline([-3.0, 4.0], &path).unwrap() - 5.0).abs() < TOL);
+        assert_eq!(distance_to_polyline([1.0, 1.0], &[]), None);
+        assert!((distance_to_polyline([3.0, 4.0], &[[0.0, 0.0]]).unwrap() - 5.0).abs() < TOL);
+    }
+
+    #[test]
+    fn head_on_pass_gives_known_cpa_and_time() {
+        // Own northbound at E = 0, target southbound at E = 200, both 5 m/s, abeam at t = 100 s.
+        let samples = (0..=200)
+            .map(|k| tgt(k as f64, 1000.0 - 5.0 * k as f64, 200.0))
+            .collect();
+        let run = RunData {
+            own: northbound(0.0, 200),
+            targets: vec![TargetTrack {
+                id: 1,
+                length_m: 8.45,
+                samples,
+                waypoints: vec![],
+            }],
+            ..Default::default()
+        };
+        let s = summarize(&run, &Thresholds::default());
+        let t = s.targets[0];
+        assert_eq!(t.id, 1);
+        assert!((t.cpa_m.unwrap() - 200.0).abs() < TOL);
+        assert!((t.t_cpa_s.unwrap() - 100.0).abs() < TOL);
+        assert!(!t.near_miss && !t.cpa_below_min && !t.collision && !s.collision);
+        assert_eq!(s.min_target_distance_m, t.cpa_m);
+    }
+
+    #[test]
+    fn target_sampled_at_other_times_is_interpolated() {
+        // Same encounter, target sampled every 2 s at odd half seconds; its motion is linear, so
+        // interpolation to the own times is exact.
+        let samples = (0..=100)
+            .map(|k| {
+                let t = -0.5 + 2.0 * k as f64;
+                tgt(t, 1000.0 - 5.0 * t, 200.0)
+            })
+            .collect();
+        let run = RunData {
+            own: northbound(0.0, 200),
+            targets: vec![TargetTrack {
+                id: 2,
+                samples,
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        let t = summarize(&run, &Thresholds::default()).targets[0];
+        assert!((t.cpa_m.unwrap() - 200.0).abs() < 1e-6);
+        assert!((t.t_cpa_s.unwrap() - 100.0).abs() < TOL);
+    }
+
+    #[test]
+    fn interpolation_does_not_extrapolate() {
+        let samples = [tgt(10.0, 0.0, 0.0), tgt(20.0, 10.0, 0.0)];
+        assert_eq!(target_position_at(&samples, 9.9), None);
+        assert_eq!(target_position_at(&samples, 20.1), None);
+        assert_eq!(target_position_at(&samples, f64::NAN), None);
+        assert_eq!(target_position_at(&samples, 20.0), Some([10.0, 0.0]));
+        let mid = target_position_at(&samples, 12.5).unwrap();
+        assert!((mid[0] - 2.5).abs() < TOL);
+        assert_eq!(target_position_at(&[], 0.0), None);
+    }
+
+    #[test]
+    fn collision_flag_flips_at_threshold() {
+        let th = Thresholds::default();
+        let at = summarize(&static_pair(30.0), &th);
+        assert!(at.collision && at.targets[0].collision);
+        let beyond = summarize(&static_pair(30.0 + 1e-9), &th);
+        assert!(!beyond.collision && !beyond.targets[0].collision);
+        assert!(beyond.targets[0].near_miss);
+    }
+
+    #[test]
+    fn near_miss_and_min_cpa_flags_at_their_lines() {
+        let th = Thresholds::default();
+        assert!(summarize(&static_pair(50.0), &th).targets[0].near_miss);
+        assert!(!summarize(&static_pair(50.001), &th).targets[0].near_miss);
+        let at_min = summarize(&static_pair(100.0), &th).targets[0];
+        assert!(!at_min.cpa_below_min && !at_min.near_miss);
+        assert!(summarize(&static_pair(99.999), &th).targets[0].cpa_below_min);
+    }
+
+    #[test]
+    fn goal_detected_at_first_sample_inside_radius_and_xte_stops_there() {
+        // Northbound 1 m/s on the path; goal at N 1000, radius 59.15: first inside at N 941, t = 941 s.
+        let mut own: Vec<_> = (0..=960).map(|k| own_at(k as f64, k as f64, 0.0)).collect();
+        // Loitering far off the path after the goal must not count.
+        own.extend((961..1000).map(|k| own_at(k as f64, 1000.0, 500.0)));
+        let run = RunData {
+            own,
+            own_waypoints: vec![[0.0, 0.0], [1000.0, 0.0]],
+            ..Default::default()
+        };
+        let s = summarize(&run, &Thresholds::default());
+        assert!(s.goal_reached);
+        assert_eq!(s.time_to_goal_s, Some(941.0));
+        assert_eq!(s.cross_track_error_m.samples, 942);
+        assert_eq!(s.cross_track_error_m.max_abs, 0.0);
+        assert_eq!(s.sim_time_s, 999.0);
+    }
+
+    #[test]
+    fn goal_not_reached_outside_radius() {
+        let run = RunData {
+            own: (0..=940).map(|k| own_at(k as f64, k as f64, 0.0)).collect(),
+            own_waypoints: vec![[0.0, 0.0], [1000.0, 0.0]],
+            ..Default::default()
+        };
+        let s = summarize(&run, &Thresholds::default());
+        assert!(!s.goal_reached);
+        assert_eq!(s.time_to_goal_s, None);
+        assert_eq!(s.cross_track_error_m.samples, 941);
+    }
+
+    #[test]
+    fn empty_run_gives_nulls_and_zeros_without_nan() {
+        let mut run = RunData {
+            wall_time_s: f64::NAN,
+            ..Default::default()
+        };
+        run.targets.push(TargetTrack::default());
+        let s = summarize(&run, &Thresholds::default());
+        assert_eq!(s.sim_time_s, 0.0);
+        assert_eq!(s.wall_time_s, 0.0);
+        assert!(!s.collision && !s.goal_reached);
+        assert_eq!(s.min_target_distance_m, None);
+        assert_eq!(s.targets[0].cpa_m, None);
+        assert_eq!(s.cross_track_error_m, CrossTrackError::default());
+        let json = s.to_json_pretty().unwrap();
+        assert!(!json.contains("NaN") && !json.contains("inf"));
+    }
+
+    #[test]
+    fn json_has_the_contract_keys() {
+        let mut run = static_pair(123.4);
+        run.scenario = "head-on".into();
+        run.controller = "pid".into();
+        run.clock = "lockstep".into();
+        let v = serde_json::to_value(summarize(&run, &Thresholds::default())).unwrap();
+        for key in [
+            "scenario",
+            "controller",
+            "clock",
+            "sim_time_s",
+            "wall_time_s",
+            "completed",
+            "collision",
+            "grounded",
+            "goal_reached",
+            "time_to_goal_s",
+            "min_target_distance_m",
+            "min_grounding_distance_m",
+            "cross_track_error_m",
+            "targets",
+            "thresholds",
+        ] {
+            assert!(v.get(key).is_some(), "missing key {key}");
+        }
+        for key in ["mean_abs", "max_abs", "rms"] {
+            assert!(v["cross_track_error_m"].get(key).is_some(), "missing {key}");
+        }
+        for key in ["id", "cpa_m", "t_cpa_s", "near_miss", "cpa_below_min"] {
+            assert!(v["targets"][0].get(key).is_some(), "missing {key}");
+        }
+        assert!(v["grounded"].is_null() && v["min_grounding_distance_m"].is_null());
+        assert_eq!(v["thresholds"]["goal_radius_m"], serde_json::json!(59.15));
+        assert_eq!(v["thresholds"]["collision_m"], serde_json::json!(30.0));
+        assert_eq!(v["targets"][0]["id"], serde_json::json!(7));
+    }
+
+    #[test]
+    fn grounding_inputs_pass_through() {
+        let run = RunData {
+            grounded: Some(false),
+            min_grounding_distance_m: Some(42.0),
+            ..Default::default()
+        };
+        let s = summarize(&run, &Thresholds::default());
+        assert_eq!(s.grounded, Some(false));
+        assert_eq!(s.min_grounding_distance_m, Some(42.0));
+    }
+
+    #[test]
+    fn thresholds_validate_and_deserialize_with_defaults() {
+        assert!(Thresholds::default().validate().is_ok());
+        let bad = Thresholds {
+            near_miss_m: -1.0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            bad.validate(),
+            Err(ThresholdsValidateError::Invalid {
+                field: "near_miss_m",
+                ..
+            })
+        ));
+        let th: Thresholds = serde_json::from_str(r#"{"collision_m": 4.2}"#).unwrap();
+        assert_eq!(th.collision_m, 4.2);
+        assert_eq!(th.goal_radius_m, 59.15);
+        assert!(serde_json::from_str::<Thresholds>(r#"{"colision_m": 4.2}"#).is_err());
+        assert_eq!(Thresholds::for_own_length(10.0).goal_radius_m, 70.0);
+    }
+}

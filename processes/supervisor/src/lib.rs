@@ -1,0 +1,374 @@
+//! The supervisor: owns the processes of one run.
+//!
+//! It resolves the scenario (file plus command-line overrides) into `DIR/scenario.toml`, picks
+//! a fresh iceoryx2 prefix so the run shares nothing with any other, starts every process with
+//! its stderr in `DIR/logs/<name>.log`, shows simulated time while they run, and stops them:
+//! when the plant ends the scenario, when one of them fails, or on Ctrl-C. Afterwards it removes
+//! what dead nodes left in shared memory and checks that no file of the run's prefix remains.
+//!
+//! The plan ([`RunPlan`]) is plain data, built without side effects, so tests check which
+//! processes a scenario needs without starting any.
+
+#![warn(missing_docs)]
+
+pub mod progress;
+
+use fairway_scenario::{ClockMode, ControllerName, Scenario};
+use fairway_types::ProcessRole;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// One process to start.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ProcessSpec {
+    /// Its role (and binary `fairway-<role>`).
+    pub role: ProcessRole,
+    /// Arguments after the binary.
+    pub args: Vec<String>,
+}
+
+/// Everything needed to start a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPlan {
+    /// The run's iceoryx2 prefix.
+    pub prefix: String,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// The resolved scenario file every process reads.
+    pub scenario_file: PathBuf,
+    /// Processes, in start order.
+    pub processes: Vec<ProcessSpec>,
+    /// Clock mode.
+    pub clock: ClockMode,
+}
+
+/// A fresh prefix: unique per supervisor process and start time.
+pub fn fresh_prefix() -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.subsec_nanos())
+        .unwrap_or(0);
+    format!("fw{}x{:x}_", std::process::id(), nanos)
+}
+
+/// The processes a scenario needs, with their arguments.
+pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
+    let scenario_file = out_dir.join("scenario.toml");
+    let common = || -> Vec<String> {
+        vec![
+            "--scenario".into(),
+            scenario_file.display().to_string(),
+            "--prefix".into(),
+            prefix.into(),
+            "--out".into(),
+            out_dir.display().to_string(),
+        ]
+    };
+    let controller = match scenario.controller.kind {
+        ControllerName::Pid => ProcessRole::Baseline,
+    };
+    // Every consumer of plant ticks takes part in lockstep; the controller in charge publishes
+    // the command the plant applies.
+    let participants = [controller, ProcessRole::Recorder];
+    let mut processes = vec![ProcessSpec {
+        role: ProcessRole::Recorder,
+        args: common(),
+    }];
+    let mut controller_args = common();
+    controller_args.push("--in-charge".into());
+    processes.push(ProcessSpec {
+        role: controller,
+        args: controller_args,
+    });
+    let mut plant_args = common();
+    plant_args.push("--participants".into());
+    plant_args.push(
+        participants
+            .iter()
+            .map(|r| r.name())
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    processes.push(ProcessSpec {
+        role: ProcessRole::Plant,
+        args: plant_args,
+    });
+    RunPlan {
+        prefix: prefix.into(),
+        out_dir: out_dir.to_path_buf(),
+        scenario_file,
+        processes,
+        clock: scenario.clock.mode,
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunOutcome {
+    /// The scenario ran to its end and every process exited cleanly.
+    Completed,
+    /// Ctrl-C / SIGTERM.
+    Interrupted,
+    /// A process failed or could not be started.
+    Failed(String),
+}
+
+/// Errors before any process runs.
+#[derive(Debug, thiserror::Error)]
+pub enum SupervisorError {
+    /// A binary is missing (build first).
+    #[error("{0} not found: build with `cargo build --release` first")]
+    MissingBinary(PathBuf),
+    /// Output folder problems.
+    #[error("cannot prepare {path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+struct Running {
+    role: ProcessRole,
+    child: Child,
+    status: Option<ExitStatus>,
+}
+
+/// Writes the resolved scenario and the log folder.
+///
+/// # Errors
+/// [`SupervisorError::Io`].
+pub fn prepare_out_dir(plan: &RunPlan, scenario: &Scenario) -> Result<(), SupervisorError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SupervisorError::Io { path, source }
+    };
+    let logs = plan.out_dir.join("logs");
+    std::fs::create_dir_all(&logs).map_err(io(&logs))?;
+    // Outputs of an earlier run in the same folder must not pass for this run's.
+    for stale in ["summary.json", "trajectory.png", "states.png", "run.mcap"] {
+        let _ = std::fs::remove_file(plan.out_dir.join(stale));
+    }
+    std::fs::write(&plan.scenario_file, scenario.to_toml()).map_err(io(&plan.scenario_file))?;
+    Ok(())
+}
+
+/// Starts the plan's processes from `bin_dir` and supervises them until the run ends.
+/// `on_wait` is called about every 100 ms while the run is going (progress display).
+///
+/// # Errors
+/// [`SupervisorError::MissingBinary`] before anything starts.
+pub fn execute(
+    plan: &RunPlan,
+    bin_dir: &Path,
+    stop: &AtomicBool,
+    mut on_wait: impl FnMut(),
+) -> Result<RunOutcome, SupervisorError> {
+    for p in &plan.processes {
+        let bin = bin_dir.join(format!("fairway-{}", p.role.name()));
+        if !bin.exists() {
+            return Err(SupervisorError::MissingBinary(bin));
+        }
+    }
+    let mut running: Vec<Running> = Vec::new();
+    for p in &plan.processes {
+        let bin = bin_dir.join(format!("fairway-{}", p.role.name()));
+        let log_path = plan
+            .out_dir
+            .join("logs")
+            .join(format!("{}.log", p.role.name()));
+        let log = File::create(&log_path).map_err(|source| SupervisorError::Io {
+            path: log_path.clone(),
+            source,
+        })?;
+        let log_err = log.try_clone().map_err(|source| SupervisorError::Io {
+            path: log_path.clone(),
+            source,
+        })?;
+        let spawned = Command::new(&bin)
+            .args(&p.args)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(log_err)
+            .spawn();
+        match spawned {
+            Ok(child) => {
+                tracing::debug!("started {} (pid {})", p.role.name(), child.id());
+                running.push(Running {
+                    role: p.role,
+                    child,
+                    status: None,
+                });
+            }
+            Err(e) => {
+                stop_all(&mut running, Duration::from_secs(5));
+                return Ok(RunOutcome::Failed(format!(
+                    "cannot start {}: {e}",
+                    bin.display()
+                )));
+            }
+        }
+    }
+    Ok(supervise(&mut running, stop, &mut on_wait))
+}
+
+fn supervise(running: &mut [Running], stop: &AtomicBool, on_wait: &mut impl FnMut()) -> RunOutcome {
+    // After the plant ends the scenario the others get this long to write their outputs.
+    const FINISH_GRACE: Duration = Duration::from_secs(120);
+    let mut plant_done_at: Option<Instant> = None;
+    loop {
+        for r in running.iter_mut().filter(|r| r.status.is_none()) {
+            if let Ok(Some(status)) = r.child.try_wait() {
+                r.status = Some(status);
+                // A clean exit is how every process ends after the final tick; the plant's
+                // marks the end of the scenario. Any other exit fails the run.
+                if status.success() {
+                    if r.role == ProcessRole::Plant {
+                        plant_done_at = Some(Instant::now());
+                    }
+                } else {
+                    let what = describe(r.role, status);
+                    stop_all(running, Duration::from_secs(10));
+                    return RunOutcome::Failed(what);
+                }
+            }
+        }
+        if running.iter().all(|r| r.status.is_some()) {
+            return RunOutcome::Completed;
+        }
+        if stop.load(Ordering::Relaxed) {
+            stop_all(running, Duration::from_secs(15));
+            return RunOutcome::Interrupted;
+        }
+        if let Some(t) = plant_done_at {
+            if t.elapsed() > FINISH_GRACE {
+                let late: Vec<_> = running
+                    .iter()
+                    .filter(|r| r.status.is_none())
+                    .map(|r| r.role.name())
+                    .collect();
+                stop_all(running, Duration::from_secs(5));
+                return RunOutcome::Failed(format!(
+                    "{late:?} did not finish after the scenario ended"
+                ));
+            }
+        }
+        on_wait();
+    }
+}
+
+fn describe(role: ProcessRole, status: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(0), _) => format!("{} exited before the scenario ended", role.name()),
+        (Some(c), _) => format!(
+            "{} exited with status {c} (see logs/{}.log)",
+            role.name(),
+            role.name()
+        ),
+        (None, Some(s)) => format!("{} was killed by signal {s}", role.name()),
+        _ => format!("{} ended abnormally", role.name()),
+    }
+}
+
+/// SIGTERM to every live child, then SIGKILL to whoever is still there after `grace`.
+fn stop_all(running: &mut [Running], grace: Duration) {
+    for r in running.iter_mut().filter(|r| r.status.is_none()) {
+        // SAFETY: kill() on a child pid we own; the worst case is ESRCH for one already gone.
+        unsafe { libc::kill(r.child.id() as libc::pid_t, libc::SIGTERM) };
+    }
+    let start = Instant::now();
+    while start.elapsed() < grace {
+        let mut live = false;
+        for r in running.iter_mut().filter(|r| r.status.is_none()) {
+            match r.child.try_wait() {
+                Ok(Some(s)) => r.status = Some(s),
+                _ => live = true,
+            }
+        }
+        if !live {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    for r in running.iter_mut().filter(|r| r.status.is_none()) {
+        tracing::warn!(
+            "{} did not stop within {grace:?}: killing it",
+            r.role.name()
+        );
+        let _ = r.child.kill();
+        r.status = r.child.wait().ok();
+    }
+}
+
+/// Removes what dead nodes of `prefix` left behind and any remaining file of the prefix;
+/// returns the files that could not be removed (empty when the run left nothing).
+pub fn clean_shared_memory(prefix: &str) -> Vec<PathBuf> {
+    match fairway_transport::cleanup::remove_dead_nodes(prefix) {
+        Ok(0) => {}
+        Ok(n) => tracing::info!("removed the resources of {n} dead node(s)"),
+        Err(e) => tracing::warn!("cannot list nodes for clean-up: {e}"),
+    }
+    let left = fairway_transport::cleanup::leftover_files(prefix);
+    // iceoryx2 keeps one management segment per prefix for as long as the prefix is in use;
+    // once the run's last node is gone it is ours to remove. Anything else is a leak.
+    let unexpected = left
+        .iter()
+        .filter(|p| !p.to_string_lossy().ends_with(".global_mgmt"))
+        .count();
+    if unexpected > 0 {
+        tracing::warn!(
+            "{} shared-memory file(s) of this run remained, removing them: {left:?}",
+            left.len()
+        );
+    }
+    fairway_transport::cleanup::remove_files(&left)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario() -> Scenario {
+        Scenario::parse(
+            "name='t'\nduration_s=1.0\n[own_ship]\nstart={north_m=0.0,east_m=0.0}\nwaypoints=[{north_m=100.0,east_m=0.0}]\nspeed_mps=3.0\n",
+            Path::new("t.toml"),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn pid_plan_runs_plant_baseline_and_recorder_in_lockstep() {
+        let plan = plan(&scenario(), Path::new("/tmp/out"), "fwtest_");
+        let roles: Vec<_> = plan.processes.iter().map(|p| p.role).collect();
+        assert_eq!(
+            roles,
+            vec![
+                ProcessRole::Recorder,
+                ProcessRole::Baseline,
+                ProcessRole::Plant
+            ]
+        );
+        let plant = &plan.processes[2].args;
+        let i = plant.iter().position(|a| a == "--participants").unwrap();
+        assert_eq!(plant[i + 1], "baseline,recorder");
+        assert!(plan.processes[1].args.contains(&"--in-charge".to_string()));
+        assert!(plan
+            .processes
+            .iter()
+            .all(|p| p.args.contains(&"fwtest_".to_string())));
+    }
+
+    #[test]
+    fn prefixes_are_unique_and_valid() {
+        let a = fresh_prefix();
+        std::thread::sleep(Duration::from_millis(1));
+        let b = fresh_prefix();
+        assert_ne!(a, b);
+        assert!(fairway_transport::config_for_prefix(&a).is_ok());
+    }
+}

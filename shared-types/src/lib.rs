@@ -1,0 +1,606 @@
+//! Fairway's wire types: the fixed-size samples every process exchanges over iceoryx2.
+//!
+//! Every payload is `#[repr(C)]` plain data (`Copy`, no pointers, no heap), derives
+//! [`ZeroCopySend`] and carries a versioned type name (`fairway::Name/vN`). The version is bumped
+//! on every layout change, so an old binary fails when it opens a service instead of silently
+//! misreading it; the compile-time size asserts at the bottom of this file catch accidental
+//! layout changes.
+//!
+//! Every sample travels with a [`SampleHeader`] (the iceoryx2 user header): sequence number,
+//! publisher epoch, CLOCK_MONOTONIC origin and publish timestamps, simulated time and tick.
+//!
+//! Frames: positions and courses are NED (x = North, y = East, angles clockwise from North);
+//! velocities and forces marked "body" are in the body frame (surge forward, sway starboard,
+//! yaw clockwise). Units are in every field name.
+
+#![warn(missing_docs)]
+
+use iceoryx2::prelude::*;
+use serde::Serialize;
+
+pub mod services;
+
+/// Maximum number of target ships a [`TargetShips`] sample holds (and a scenario may define).
+pub const MAX_TARGETS: usize = 16;
+
+/// Header of every sample (the iceoryx2 user header).
+///
+/// `seq` restarts at 0 when a publisher restarts, and `epoch` then changes: a consumer that keys
+/// on `(epoch, seq)` detects restarts, gaps and reordering.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[type_name("fairway::SampleHeader/v1")]
+pub struct SampleHeader {
+    /// Per-publisher sequence number, starting at 0.
+    pub seq: u64,
+    /// Identifies one start of a publisher (CLOCK_MONOTONIC ns at its creation, made unique).
+    pub epoch: u64,
+    /// CLOCK_MONOTONIC ns when the data this sample derives from was taken (end-to-end latency).
+    pub origin_mono_ns: u64,
+    /// CLOCK_MONOTONIC ns just before the sample was sent.
+    pub publish_mono_ns: u64,
+    /// Simulated (or, on hardware, mission) time the sample refers to.
+    pub sim_time_ns: u64,
+    /// The clock tick the sample belongs to (lockstep ordering; plant tick in realtime).
+    pub tick: u64,
+    /// Correlates samples along one processing chain (the plant tick that started it).
+    pub trace_id: u64,
+    /// [`ProcessRole`] of the publisher, as `u32`.
+    pub publisher_role: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+}
+
+/// The processes of a run. Used in headers, lockstep acknowledgements and heartbeats.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ProcessRole {
+    /// Starts, watches and stops the others.
+    Supervisor = 0,
+    /// Simulated vessel, environment and targets.
+    Plant = 1,
+    /// Hardware bridge standing in for the plant.
+    Bridge = 2,
+    /// Target tracking and chart lookup.
+    Tracking = 3,
+    /// Disturbance observer.
+    Observer = 4,
+    /// Guidance (LOS, potential fields).
+    Guidance = 5,
+    /// Nonlinear MPC.
+    Nmpc = 6,
+    /// LOS + PID baseline controller.
+    Baseline = 7,
+    /// Log, summary and plots.
+    Recorder = 8,
+}
+
+impl ProcessRole {
+    /// All roles, in numeric order.
+    pub const ALL: [ProcessRole; 9] = [
+        Self::Supervisor,
+        Self::Plant,
+        Self::Bridge,
+        Self::Tracking,
+        Self::Observer,
+        Self::Guidance,
+        Self::Nmpc,
+        Self::Baseline,
+        Self::Recorder,
+    ];
+
+    /// Decodes a role sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Self::ALL.get(v as usize).copied()
+    }
+
+    /// Process (and binary suffix) name: `plant`, `baseline`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Supervisor => "supervisor",
+            Self::Plant => "plant",
+            Self::Bridge => "bridge",
+            Self::Tracking => "tracking",
+            Self::Observer => "observer",
+            Self::Guidance => "guidance",
+            Self::Nmpc => "nmpc",
+            Self::Baseline => "baseline",
+            Self::Recorder => "recorder",
+        }
+    }
+}
+
+/// Own-ship state: truth (`fairway/truth/ownship`) or measured (`fairway/ownship/state`).
+/// Position NED, velocities body frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::VesselStateSample/v1")]
+pub struct VesselStateSample {
+    /// North position [m] (UTM northing in the shipped scenarios).
+    pub north_m: f64,
+    /// East position [m].
+    pub east_m: f64,
+    /// Heading, clockwise from North, in [-pi, pi) [rad].
+    pub heading_rad: f64,
+    /// Surge speed, body [m/s].
+    pub surge_mps: f64,
+    /// Sway speed, body [m/s].
+    pub sway_mps: f64,
+    /// Yaw rate, body [rad/s].
+    pub yaw_rate_radps: f64,
+    /// Course over ground, NED [rad].
+    pub course_rad: f64,
+    /// Speed over ground [m/s].
+    pub speed_over_ground_mps: f64,
+}
+
+/// A force/moment triple in the body frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::BodyForce/v1")]
+pub struct BodyForce {
+    /// Surge force [N].
+    pub surge_n: f64,
+    /// Sway force [N].
+    pub sway_n: f64,
+    /// Yaw moment [N m].
+    pub yaw_nm: f64,
+}
+
+impl BodyForce {
+    /// From `[surge, sway, yaw]`.
+    pub fn from_array(a: [f64; 3]) -> Self {
+        Self {
+            surge_n: a[0],
+            sway_n: a[1],
+            yaw_nm: a[2],
+        }
+    }
+
+    /// As `[surge, sway, yaw]`.
+    pub fn to_array(self) -> [f64; 3] {
+        [self.surge_n, self.sway_n, self.yaw_nm]
+    }
+}
+
+/// Actuator forces the plant (or bridge) actually applied in the last step, after saturation
+/// (`fairway/ownship/applied`). The observer needs exactly these.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::AppliedForces/v1")]
+pub struct AppliedForces {
+    /// Applied forces, body frame (sway is always 0: the boat is under-actuated).
+    pub applied: BodyForce,
+    /// The command as received, before saturation.
+    pub commanded: BodyForce,
+    /// Bit 0: surge saturated, bit 1: yaw saturated.
+    pub saturated_mask: u32,
+    /// [`ControllerKind`] of the command source, as `u32`.
+    pub command_source: u32,
+    /// Simulated age of the command when applied [ns] (0 = fresh this step).
+    pub command_age_ns: u64,
+}
+
+/// True environmental disturbance acting on the own ship (`fairway/truth/disturbance`);
+/// for evaluation only, never for a controller.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::TrueDisturbance/v1")]
+pub struct TrueDisturbance {
+    /// Wind force, body.
+    pub wind: BodyForce,
+    /// Wave force (first order plus mean drift), body.
+    pub waves: BodyForce,
+    /// Force-equivalent of the current (what the current-free model misses), body.
+    pub current_equivalent: BodyForce,
+    /// Sum of the three: the generalised disturbance tau_d the observer estimates.
+    pub total_equivalent: BodyForce,
+    /// Wind speed [m/s].
+    pub wind_speed_mps: f64,
+    /// Direction the wind blows towards, NED [rad].
+    pub wind_direction_rad: f64,
+    /// Current speed [m/s].
+    pub current_speed_mps: f64,
+    /// Direction the current flows towards, NED [rad].
+    pub current_direction_rad: f64,
+}
+
+/// One target ship's state, NED.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::TargetShip/v1")]
+pub struct TargetShip {
+    /// Identifier (scenario id, or MMSI for AIS).
+    pub id: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// North position [m].
+    pub north_m: f64,
+    /// East position [m].
+    pub east_m: f64,
+    /// Heading [rad].
+    pub heading_rad: f64,
+    /// Course over ground [rad].
+    pub course_rad: f64,
+    /// Speed over ground [m/s].
+    pub speed_mps: f64,
+    /// Length overall [m].
+    pub length_m: f64,
+}
+
+/// Target ships (`fairway/truth/targets`): a fixed-capacity list, the first `count` valid.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::TargetShips/v1")]
+pub struct TargetShips {
+    /// Number of valid entries in `ships`.
+    pub count: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// The ships; entries at `count..` are zero.
+    pub ships: [TargetShip; MAX_TARGETS],
+}
+
+impl TargetShips {
+    /// The valid entries.
+    pub fn valid(&self) -> &[TargetShip] {
+        &self.ships[..(self.count as usize).min(MAX_TARGETS)]
+    }
+}
+
+/// Which part of guidance is in charge of the reference.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuidanceMode {
+    /// Plain path following (LOS).
+    PathFollowing = 0,
+    /// Collision avoidance field in charge.
+    CollisionAvoidance = 1,
+    /// Anti-grounding field in charge.
+    AntiGrounding = 2,
+    /// Path finished: hold position / stop.
+    Finished = 3,
+}
+
+/// Guidance reference for the controllers (`fairway/guidance`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::GuidanceReference/v1")]
+pub struct GuidanceReference {
+    /// Desired heading [rad].
+    pub heading_des_rad: f64,
+    /// Desired surge speed [m/s].
+    pub surge_des_mps: f64,
+    /// Desired yaw rate [rad/s] (feed-forward, often 0).
+    pub yaw_rate_des_radps: f64,
+    /// Potential-field weight mu (dimensionless, normalised).
+    pub weight_mu: f64,
+    /// Distance to the closest obstacle or hazard [m] (infinity encoded as f64::MAX).
+    pub d_min_m: f64,
+    /// Signed cross-track error of the active leg [m] (positive: starboard of the path).
+    pub cross_track_m: f64,
+    /// LOS course [rad].
+    pub course_los_rad: f64,
+    /// Index of the active path leg.
+    pub active_leg: u32,
+    /// [`GuidanceMode`] as `u32`.
+    pub mode: u32,
+}
+
+/// Which controller produced a command.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// No command received yet: the plant applies zero force.
+    None = 0,
+    /// LOS + feedback-linearising PID baseline.
+    Pid = 1,
+    /// NMPC with the disturbance estimate.
+    Nmpc = 2,
+    /// NMPC with d = 0.
+    NmpcNoObserver = 3,
+}
+
+impl ControllerKind {
+    /// Decodes a kind sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::None),
+            1 => Some(Self::Pid),
+            2 => Some(Self::Nmpc),
+            3 => Some(Self::NmpcNoObserver),
+            _ => None,
+        }
+    }
+}
+
+/// Actuator command (`fairway/control/command`, or a controller's own service).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::ControlCommand/v1")]
+pub struct ControlCommand {
+    /// Surge force [N].
+    pub tau_surge_n: f64,
+    /// Yaw moment [N m].
+    pub tau_yaw_nm: f64,
+    /// The heading reference the command tracks [rad] (for logs and plots).
+    pub heading_ref_rad: f64,
+    /// The surge reference the command tracks [m/s].
+    pub surge_ref_mps: f64,
+    /// The yaw-rate reference [rad/s].
+    pub yaw_rate_ref_radps: f64,
+    /// [`ControllerKind`] as `u32`.
+    pub source: u32,
+    /// Controller-specific status code (0 = nominal).
+    pub status: u32,
+}
+
+/// Flag of [`ClockTick::flags`]: the last tick of the run; participants acknowledge and stop.
+pub const TICK_FLAG_FINAL: u32 = 1;
+
+/// Clock mode of [`ClockTick::mode`].
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClockMode {
+    /// The plant waits for every participant after each tick.
+    Lockstep = 0,
+    /// Everybody runs on their own period against the wall clock (scaled).
+    Realtime = 1,
+}
+
+/// Simulation clock tick (`fairway/clock`), published by the plant after the samples of the tick.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::ClockTick/v1")]
+pub struct ClockTick {
+    /// Tick number, from 0.
+    pub tick: u64,
+    /// Simulated time of the tick [ns].
+    pub sim_time_ns: u64,
+    /// Plant step [ns].
+    pub dt_ns: u64,
+    /// Scenario duration [ns] (for progress displays).
+    pub duration_ns: u64,
+    /// [`ClockMode`] as `u32`.
+    pub mode: u32,
+    /// Bit set of `TICK_FLAG_*`.
+    pub flags: u32,
+}
+
+/// Flag of [`TickDone::flags`]: "my subscriptions exist, start when you like" (sent before tick 0).
+pub const DONE_FLAG_READY: u32 = 1;
+
+/// Lockstep acknowledgement (`fairway/clock/done`): a participant has finished with `tick`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[type_name("fairway::TickDone/v1")]
+pub struct TickDone {
+    /// The acknowledged tick.
+    pub tick: u64,
+    /// [`ProcessRole`] of the participant, as `u32`.
+    pub role: u32,
+    /// Bit set of `DONE_FLAG_*`.
+    pub flags: u32,
+}
+
+/// Process state reported in a [`Heartbeat`].
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HealthState {
+    /// Setting up ports.
+    Starting = 0,
+    /// Nominal.
+    Running = 1,
+    /// Running with a fallback in force.
+    Degraded = 2,
+    /// Shutting down.
+    Stopping = 3,
+}
+
+/// Liveness and counters of one process (`fairway/health`), about 10 Hz of wall time.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[type_name("fairway::Heartbeat/v1")]
+pub struct Heartbeat {
+    /// [`ProcessRole`] as `u32`.
+    pub role: u32,
+    /// [`HealthState`] as `u32`.
+    pub state: u32,
+    /// OS process id.
+    pub pid: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Main-loop cycles so far.
+    pub cycles: u64,
+    /// Malformed or out-of-range samples counted and skipped.
+    pub samples_skipped: u64,
+    /// Errors survived (send failures, solver failures, ...).
+    pub errors: u64,
+    /// Duration of the last cycle's work [ns] (wall).
+    pub last_cycle_ns: u64,
+    /// Simulated time the process has reached [ns].
+    pub sim_time_ns: u64,
+}
+
+/// Disturbance estimate of the observer (`fairway/disturbance`), body frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::DisturbanceEstimate/v1")]
+pub struct DisturbanceEstimate {
+    /// Estimated generalised disturbance tau_hat.
+    pub tau_hat: BodyForce,
+    /// 1 while the estimate is trustworthy; 0 after a reset until it has settled again.
+    pub healthy: u32,
+    /// Resets so far (NaN or exploding estimates).
+    pub resets: u32,
+}
+
+/// Longest NMPC horizon a [`NmpcPlan`] can carry.
+pub const MAX_HORIZON: usize = 128;
+
+/// One point of a predicted trajectory: state at step k and the input applied from k to k+1
+/// (the input of the last point is zero).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::PlanPoint/v1")]
+pub struct PlanPoint {
+    /// North [m].
+    pub north_m: f64,
+    /// East [m].
+    pub east_m: f64,
+    /// Heading [rad] (continuous along the plan, not wrapped).
+    pub heading_rad: f64,
+    /// Surge [m/s].
+    pub surge_mps: f64,
+    /// Sway [m/s].
+    pub sway_mps: f64,
+    /// Yaw rate [rad/s].
+    pub yaw_rate_radps: f64,
+    /// Surge force [N].
+    pub tau_surge_n: f64,
+    /// Yaw moment [N m].
+    pub tau_yaw_nm: f64,
+}
+
+/// The NMPC's predicted trajectory (`fairway/nmpc/plan`), for logs and plots.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::NmpcPlan/v1")]
+pub struct NmpcPlan {
+    /// Valid points (N + 1).
+    pub count: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Step of the plan [s].
+    pub dt_s: f64,
+    /// The points; `count..` are zero.
+    #[serde(serialize_with = "serialize_plan_points")]
+    pub points: [PlanPoint; MAX_HORIZON + 1],
+}
+
+impl Default for NmpcPlan {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            reserved: 0,
+            dt_s: 0.0,
+            points: [PlanPoint::default(); MAX_HORIZON + 1],
+        }
+    }
+}
+
+fn serialize_plan_points<S: serde::Serializer>(
+    points: &[PlanPoint; MAX_HORIZON + 1],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    // serde derives arrays only up to 32 elements; a slice serialises as a sequence.
+    serializer.collect_seq(points.iter())
+}
+
+/// NMPC solver outcome of [`NmpcStatus::solver_status`].
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverOutcome {
+    /// Solved to tolerance.
+    Solved = 0,
+    /// Solved to reduced tolerance (applied).
+    AlmostSolved = 1,
+    /// Primal or dual infeasible (not applied).
+    Infeasible = 2,
+    /// Iteration or time limit (not applied).
+    Limit = 3,
+    /// Numerical error or anything else (not applied).
+    Failed = 4,
+    /// No solve this step (fallback active or no data yet).
+    NotRun = 5,
+}
+
+/// NMPC status (`fairway/nmpc/status`), one per solve.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::NmpcStatus/v1")]
+pub struct NmpcStatus {
+    /// Wall time of the solve [ns].
+    pub solve_time_ns: u64,
+    /// Optimal cost of the last QP / NLP.
+    pub cost: f64,
+    /// KKT residual of the NLP at the solution (SQP), or of the QP (RTI).
+    pub kkt_residual: f64,
+    /// [`SolverOutcome`] as `u32`.
+    pub solver_status: u32,
+    /// Interior-point iterations (summed over SQP iterations).
+    pub iterations: u32,
+    /// SQP iterations (1 for RTI).
+    pub sqp_iterations: u32,
+    /// Failed solves in a row.
+    pub consecutive_failures: u32,
+    /// [`ControllerKind`] in charge of the published command, as `u32`.
+    pub in_charge: u32,
+    /// 1 when the disturbance estimate was used (d = tau_hat), 0 for d = 0.
+    pub disturbance_used: u32,
+    /// Horizon N.
+    pub horizon: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+}
+
+// Layout guards: a change here must come with a bump of the type's `/vN`.
+const _: () = assert!(core::mem::size_of::<SampleHeader>() == 64);
+const _: () = assert!(core::mem::size_of::<VesselStateSample>() == 64);
+const _: () = assert!(core::mem::size_of::<BodyForce>() == 24);
+const _: () = assert!(core::mem::size_of::<AppliedForces>() == 64);
+const _: () = assert!(core::mem::size_of::<TrueDisturbance>() == 128);
+const _: () = assert!(core::mem::size_of::<TargetShip>() == 56);
+const _: () = assert!(core::mem::size_of::<TargetShips>() == 8 + 56 * MAX_TARGETS);
+const _: () = assert!(core::mem::size_of::<GuidanceReference>() == 64);
+const _: () = assert!(core::mem::size_of::<ControlCommand>() == 48);
+const _: () = assert!(core::mem::size_of::<ClockTick>() == 40);
+const _: () = assert!(core::mem::size_of::<TickDone>() == 16);
+const _: () = assert!(core::mem::size_of::<Heartbeat>() == 56);
+const _: () = assert!(core::mem::size_of::<DisturbanceEstimate>() == 32);
+const _: () = assert!(core::mem::size_of::<PlanPoint>() == 64);
+const _: () = assert!(core::mem::size_of::<NmpcPlan>() == 16 + 64 * (MAX_HORIZON + 1));
+const _: () = assert!(core::mem::size_of::<NmpcStatus>() == 56);
+const _: () = assert!(core::mem::align_of::<SampleHeader>() == 8);
+const _: () = assert!(core::mem::align_of::<TargetShips>() == 8);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roles_round_trip_through_u32() {
+        for role in ProcessRole::ALL {
+            assert_eq!(ProcessRole::from_u32(role as u32), Some(role));
+        }
+        assert_eq!(ProcessRole::from_u32(99), None);
+    }
+
+    #[test]
+    fn valid_targets_never_exceed_capacity() {
+        let mut t = TargetShips {
+            count: 3,
+            ..Default::default()
+        };
+        assert_eq!(t.valid().len(), 3);
+        t.count = 1000;
+        assert_eq!(t.valid().len(), MAX_TARGETS);
+    }
+
+    #[test]
+    fn type_names_are_versioned() {
+        use iceoryx2::prelude::ZeroCopySend;
+        // SAFETY: type_name only reads the derive-generated constant.
+        let names = unsafe {
+            [
+                SampleHeader::type_name(),
+                VesselStateSample::type_name(),
+                TargetShips::type_name(),
+                ClockTick::type_name(),
+            ]
+        };
+        for n in names {
+            assert!(n.starts_with("fairway::") && n.contains("/v"), "{n}");
+        }
+    }
+}
