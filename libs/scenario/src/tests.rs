@@ -150,3 +150,20 @@ fn garbage_never_panics() {
         assert!(parse(text).is_err());
     }
 }
+
+#[test]
+fn every_shipped_scenario_and_the_readme_example_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "found {n} scenarios in {}", dir.display());
+    let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
+    let example = readme.split("```toml\n").nth(1).unwrap().split("```").next().unwrap();
+    parse(example).unwrap_or_else(|e| panic!("README example: {e}"));
+}

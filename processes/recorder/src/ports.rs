@@ -261,6 +261,8 @@ pub fn run(
             break;
         }
     }
+    // Simulated time is over at the final tick: the grace period below is not part of the run.
+    let wall_time_s = started.map_or(0.0, |s| s.elapsed().as_secs_f64());
     if !lockstep {
         // Late samples of the last ticks (slow publishers) still belong in the log.
         std::thread::sleep(Duration::from_millis(200));
@@ -270,7 +272,6 @@ pub fn run(
     let messages = log.finish()?;
     health.set_state(HealthState::Stopping);
     health.publish_if_due();
-    let wall_time_s = started.map_or(0.0, |s| s.elapsed().as_secs_f64());
     write_outputs(
         scenario,
         collector,

@@ -129,6 +129,22 @@ fn main() {
     if !left.is_empty() {
         tracing::error!("could not remove {left:?}");
     }
+    let outcome_text = match &outcome {
+        Ok(RunOutcome::Completed) => "completed".to_string(),
+        Ok(RunOutcome::Interrupted) => "interrupted".to_string(),
+        Ok(RunOutcome::Failed(why)) => format!("failed: {why}"),
+        Err(e) => format!("failed: {e}"),
+    };
+    let record = serde_json::json!({
+        "prefix": prefix,
+        "outcome": outcome_text,
+        "wall_time_s": started.elapsed().as_secs_f64(),
+        "shared_memory_left": left.len(),
+    });
+    let record = serde_json::to_string_pretty(&record).unwrap_or_default() + "\n";
+    if let Err(e) = std::fs::write(out_dir.join("run.json"), record) {
+        tracing::warn!("cannot write run.json: {e}");
+    }
     match outcome {
         Ok(RunOutcome::Completed) => {
             eprintln!(

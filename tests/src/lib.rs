@@ -1,0 +1,68 @@
+//! Helpers for the end-to-end tests: find the release binaries, run the supervisor, read its
+//! outputs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository root.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// Folder of the release binaries: `$FAIRWAY_BIN_DIR`, else the workspace's `target/release`.
+///
+/// # Panics
+/// When the supervisor binary is missing: these tests run the real processes, so build them
+/// first (`scripts/test.sh` does).
+pub fn bin_dir() -> PathBuf {
+    let dir = std::env::var_os("FAIRWAY_BIN_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            std::env::var_os("CARGO_TARGET_DIR")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| repo_root().join("target"))
+                .join("release")
+        });
+    assert!(
+        dir.join("fairway-supervisor").exists(),
+        "no fairway-supervisor in {}: run `cargo build --release` (or scripts/test.sh) first",
+        dir.display()
+    );
+    dir
+}
+
+/// A fresh output folder under the system temp dir.
+pub fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fairway-e2e-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the supervisor with `args` and returns its output.
+pub fn supervisor(args: &[&str]) -> Output {
+    Command::new(bin_dir().join("fairway-supervisor"))
+        .args(args)
+        .arg("--quiet")
+        .current_dir(repo_root())
+        .output()
+        .expect("cannot start fairway-supervisor")
+}
+
+/// Reads a JSON file.
+pub fn json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A scenario shipped in `config/scenarios/`.
+pub fn scenario(name: &str) -> String {
+    repo_root()
+        .join("config/scenarios")
+        .join(name)
+        .display()
+        .to_string()
+}
