@@ -1,4 +1,4 @@
-//! From file units (degrees, config structs) to the model's types (radians, params).
+//! From file units (degrees, config structs) and wire samples to the model's types.
 
 use crate::{
     FlowConfig, GaussMarkovConfig, LosConfig, PidGains, Scenario, StartState, TargetConfig,
@@ -9,6 +9,7 @@ use fairway_model::environment::{EnvironmentParams, GaussMarkovParams, WaveParam
 use fairway_model::geometry::wrap_pi;
 use fairway_model::los::{LosGuidance, LosNewError, LosParams};
 use fairway_model::pid::FlshGains;
+use fairway_types::VesselStateSample;
 
 /// Distance of the synthetic waypoint for a ship that only holds its heading [m].
 const HOLD_COURSE_DISTANCE_M: f64 = 1.0e6;
@@ -163,4 +164,34 @@ pub fn target(s: &Scenario, t: &TargetConfig) -> Result<(VesselState, LosGuidanc
     let (path, speeds) = path_of(start, heading.map(f64::to_radians), rest, t.speed_mps);
     let state = start_state(start, heading, surge, &path, &speeds);
     Ok((state, LosGuidance::new(path, speeds, los_params(&s.los))?))
+}
+
+/// The model state of a wire sample (course and speed over ground are derived, so dropped).
+pub fn state_from_sample(s: &VesselStateSample) -> VesselState {
+    VesselState {
+        north_m: s.north_m,
+        east_m: s.east_m,
+        heading_rad: s.heading_rad,
+        surge_mps: s.surge_mps,
+        sway_mps: s.sway_mps,
+        yaw_rate_radps: s.yaw_rate_radps,
+    }
+}
+
+/// The wire sample of a model state, with course and speed over ground (the kinematics carry
+/// the velocity over ground, so they follow from the body velocity and the heading).
+pub fn sample_from_state(x: &VesselState) -> VesselStateSample {
+    let (s, c) = x.heading_rad.sin_cos();
+    let vn = x.surge_mps * c - x.sway_mps * s;
+    let ve = x.surge_mps * s + x.sway_mps * c;
+    VesselStateSample {
+        north_m: x.north_m,
+        east_m: x.east_m,
+        heading_rad: wrap_pi(x.heading_rad),
+        surge_mps: x.surge_mps,
+        sway_mps: x.sway_mps,
+        yaw_rate_radps: x.yaw_rate_radps,
+        course_rad: ve.atan2(vn),
+        speed_over_ground_mps: vn.hypot(ve),
+    }
 }

@@ -103,6 +103,9 @@ pub struct Scenario {
     /// Pass/fail lines for the summary.
     #[serde(default)]
     pub evaluation: EvaluationConfig,
+    /// Potential-field guidance (`[guidance]`).
+    #[serde(default)]
+    pub guidance: GuidanceConfig,
     /// NMPC settings (`[nmpc]`).
     #[serde(default)]
     pub nmpc: nmpc::NmpcConfig,
@@ -171,8 +174,14 @@ impl Default for ClockConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerName {
-    /// LOS + feedback-linearising surge-heading PID (the paper's baseline).
+    /// The paper's NMPC with the disturbance observer's estimate, on the potential-field
+    /// guidance; the LOS + PID baseline stands by as its fallback.
     #[default]
+    Nmpc,
+    /// The same NMPC with d = 0 (the paper's comparison).
+    NmpcNoObserver,
+    /// LOS + feedback-linearising surge-heading PID (the paper's baseline: no collision
+    /// avoidance).
     Pid,
 }
 
@@ -180,20 +189,21 @@ impl ControllerName {
     /// The name as written in files and on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
+            Self::Nmpc => "nmpc",
+            Self::NmpcNoObserver => "nmpc-no-observer",
             Self::Pid => "pid",
         }
     }
 
     /// Parses a command-line name.
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "pid" => Some(Self::Pid),
-            _ => None,
-        }
+        [Self::Nmpc, Self::NmpcNoObserver, Self::Pid]
+            .into_iter()
+            .find(|c| c.as_str() == s)
     }
 
     /// Every accepted name.
-    pub const NAMES: [&'static str; 1] = ["pid"];
+    pub const NAMES: [&'static str; 3] = ["nmpc", "nmpc-no-observer", "pid"];
 }
 
 /// `[controller]`.
@@ -215,7 +225,7 @@ pub struct ControllerConfig {
 impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
-            kind: ControllerName::Pid,
+            kind: ControllerName::Nmpc,
             rate_hz: 10.0,
             pid: PidGains::default(),
             model_scale: 1.0,
@@ -272,6 +282,64 @@ impl Default for LosConfig {
             integral_gain: 0.0,
             acceptance_radius_m: 15.0,
             pass_angle_deg: 80.0,
+        }
+    }
+}
+
+/// `[guidance]`: the paper's potential fields and what Fairway adds (method.md section 3).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuidanceConfig {
+    /// Guidance rate [Hz] (default 10).
+    pub rate_hz: f64,
+    /// Repulsive coefficient eta (paper: 1).
+    pub eta: f64,
+    /// Range of the fields d_safe [m] (paper: the radar range, 2000).
+    pub d_safe_m: f64,
+    /// Collision-avoidance radius r_safety [m] (not given by the paper; default 600).
+    pub r_safety_m: f64,
+    /// Starboard tilt gamma [deg] (paper: 45).
+    pub gamma_deg: f64,
+    /// Speed near a target as a fraction of the speed plan (paper: 0.5).
+    pub u_safety_fraction: f64,
+    /// Anti-grounding radius r_grounding [m] (not given by the paper; default 150).
+    pub r_grounding_m: f64,
+    /// Speed near hazards u_grounding [m/s] (not given by the paper; default 3).
+    pub u_grounding_mps: f64,
+    /// COLREG roles (beyond the paper; `false` = the paper's literal behaviour).
+    pub colregs: bool,
+    /// Give-way targets act from this range [m] (default 900).
+    pub give_way_range_m: f64,
+    /// Stand-on targets act only within this range [m] (default 350) ...
+    pub stand_on_act_range_m: f64,
+    /// ... and on a predicted CPA below this [m] (default 100).
+    pub min_cpa_m: f64,
+    /// Targets are classified within this range [m] (default 1500).
+    pub colreg_range_m: f64,
+    /// Constant-velocity target prediction (beyond the paper; `false` = present positions).
+    pub predict_targets: bool,
+    /// Horizon of the predictions [s] (default 30, the NMPC's).
+    pub prediction_horizon_s: f64,
+}
+
+impl Default for GuidanceConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 10.0,
+            eta: 1.0,
+            d_safe_m: 2000.0,
+            r_safety_m: 600.0,
+            gamma_deg: 45.0,
+            u_safety_fraction: 0.5,
+            r_grounding_m: 150.0,
+            u_grounding_mps: 3.0,
+            colregs: true,
+            give_way_range_m: 900.0,
+            stand_on_act_range_m: 350.0,
+            min_cpa_m: 100.0,
+            colreg_range_m: 1500.0,
+            predict_targets: true,
+            prediction_horizon_s: 30.0,
         }
     }
 }

@@ -1,19 +1,266 @@
-//! `[observer]`: settings of the observer process (documented in config/scenarios/README.md).
+//! `[observer]`: settings of the disturbance observer process (method.md section 1).
+//!
+//! Every key is optional; the defaults suit an observer that runs at the plant's rate:
+//!
+//! ```toml
+//! [observer]
+//! gamma_surge_per_s = 1.0    # Gamma_1: error time constant 1 / Gamma = 1 s
+//! gamma_sway_per_s = 1.0     # Gamma_2
+//! gamma_yaw_per_s = 1.0      # Gamma_3
+//! # rate_hz = 2.0            # absent: update on every plant tick
+//! max_abs_surge_n = 50000.0  # an estimate beyond this is "exploding": reset
+//! max_abs_sway_n = 50000.0
+//! max_abs_yaw_nm = 50000.0
+//! # settle_time_s = 5.0      # absent: 5 / (smallest gamma)
+//! ```
+//!
+//! The paper ran Gamma = 0.2 /s at h = 0.5 s (`rate_hz = 2.0`); its error pole `1 - Gamma h` must
+//! stay inside the unit circle, so a slow observer needs small gains. At the plant's 50 Hz the
+//! pole of Gamma = 1 /s is 0.98, far from the limit, so the default trades a 1 s lag (a step is
+//! recovered to 0.7 % in 5 s) against measurement noise, which reaches the estimate as about
+//! `Gamma m sigma_v` (200 N per 0.05 m/s of surge or sway noise). [`ObserverConfig::check_rate`]
+//! checks `Gamma h < 2` against the plant rate; the observer checks it again when it is built.
 
 use crate::InvalidValue;
 use serde::{Deserialize, Serialize};
 
-/// `[observer]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+/// `[observer]` (see the module docs for the defaults and why).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-pub struct ObserverConfig {}
+pub struct ObserverConfig {
+    /// Surge gain Gamma_1 [1/s] (default 1.0): the surge estimate error decays as `e^(-Gamma t)`.
+    pub gamma_surge_per_s: f64,
+    /// Sway gain Gamma_2 [1/s] (default 1.0).
+    pub gamma_sway_per_s: f64,
+    /// Yaw gain Gamma_3 [1/s] (default 1.0).
+    pub gamma_yaw_per_s: f64,
+    /// Update (and publication) rate \[Hz\]; absent (the default): every plant tick. At most the
+    /// plant rate; a lower rate averages the applied forces of the plant steps in between.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_hz: Option<f64>,
+    /// Largest plausible |surge estimate| \[N\] (default 50 000, about 4x the largest thrust; the
+    /// scenario ranges of wind, current and waves stay far below it). Beyond it: reset.
+    pub max_abs_surge_n: f64,
+    /// Largest plausible |sway estimate| \[N\] (default 50 000).
+    pub max_abs_sway_n: f64,
+    /// Largest plausible |yaw estimate| [N m] (default 50 000, about 20x the largest rudder
+    /// moment).
+    pub max_abs_yaw_nm: f64,
+    /// Time after a (re)start or reset before the estimate is reported healthy \[s\]; absent (the
+    /// default): five time constants of the slowest axis, `5 / min(gamma)` (5 s at the default
+    /// gains), by which a step error has decayed to 0.7 %.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settle_time_s: Option<f64>,
+}
+
+impl Default for ObserverConfig {
+    fn default() -> Self {
+        Self {
+            gamma_surge_per_s: 1.0,
+            gamma_sway_per_s: 1.0,
+            gamma_yaw_per_s: 1.0,
+            rate_hz: None,
+            max_abs_surge_n: 50_000.0,
+            max_abs_sway_n: 50_000.0,
+            max_abs_yaw_nm: 50_000.0,
+            settle_time_s: None,
+        }
+    }
+}
+
+fn invalid(key: &str, expected: &str, found: f64) -> InvalidValue {
+    InvalidValue {
+        key: key.to_string(),
+        expected: expected.to_string(),
+        found: found.to_string(),
+    }
+}
+
+/// `lo < x <= hi` (or `lo <= x` when `inclusive`), finite.
+fn check(key: &str, x: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), InvalidValue> {
+    let above = if inclusive { x >= lo } else { x > lo };
+    if x.is_finite() && above && x <= hi {
+        Ok(())
+    } else {
+        let op = if inclusive { "<=" } else { "<" };
+        Err(invalid(
+            key,
+            &format!("a number with {lo} {op} x <= {hi}"),
+            x,
+        ))
+    }
+}
 
 impl ObserverConfig {
+    /// `[Gamma_1, Gamma_2, Gamma_3]` [1/s].
+    pub fn gains_per_s(&self) -> [f64; 3] {
+        [
+            self.gamma_surge_per_s,
+            self.gamma_sway_per_s,
+            self.gamma_yaw_per_s,
+        ]
+    }
+
+    /// `[surge N, sway N, yaw N m]`: the plausible bound per axis.
+    pub fn max_abs_estimate(&self) -> [f64; 3] {
+        [
+            self.max_abs_surge_n,
+            self.max_abs_sway_n,
+            self.max_abs_yaw_nm,
+        ]
+    }
+
+    /// The settle time in force \[s\]: the configured one or `5 / min(gamma)`.
+    pub fn effective_settle_time_s(&self) -> f64 {
+        self.settle_time_s.unwrap_or_else(|| {
+            let slowest = self.gains_per_s().into_iter().fold(f64::INFINITY, f64::min);
+            5.0 / slowest
+        })
+    }
+
+    /// The interval between updates for a plant of `plant_rate_hz` \[s\]: `1 / rate_hz`, or the
+    /// plant step when no rate is set.
+    pub fn update_period_s(&self, plant_rate_hz: f64) -> f64 {
+        1.0 / self.rate_hz.unwrap_or(plant_rate_hz)
+    }
+
     /// Checks ranges; the key of an error is relative to `[observer]`.
     ///
     /// # Errors
-    /// [`InvalidValue`].
+    /// [`InvalidValue`] for the first key out of range: gains in (0, 100] /s, `rate_hz` in
+    /// (0, 1000], bounds in (0, 1e7], `settle_time_s` in [0, 3600].
     pub fn validate(&self) -> Result<(), InvalidValue> {
+        for (key, g) in [
+            ("gamma_surge_per_s", self.gamma_surge_per_s),
+            ("gamma_sway_per_s", self.gamma_sway_per_s),
+            ("gamma_yaw_per_s", self.gamma_yaw_per_s),
+        ] {
+            check(key, g, 0.0, 100.0, false)?;
+        }
+        if let Some(r) = self.rate_hz {
+            check("rate_hz", r, 0.0, 1000.0, false)?;
+        }
+        for (key, b) in [
+            ("max_abs_surge_n", self.max_abs_surge_n),
+            ("max_abs_sway_n", self.max_abs_sway_n),
+            ("max_abs_yaw_nm", self.max_abs_yaw_nm),
+        ] {
+            check(key, b, 0.0, 1e7, false)?;
+        }
+        if let Some(s) = self.settle_time_s {
+            check("settle_time_s", s, 0.0, 3600.0, true)?;
+        }
         Ok(())
+    }
+
+    /// Checks what needs the plant rate: `rate_hz` at most `plant_rate_hz`, and the stability
+    /// condition `Gamma h < 2` of the explicit update at the interval `h` between updates.
+    /// Meant for the scenario's own validation (the observer repeats it when it is built).
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming `rate_hz` or the offending gain.
+    pub fn check_rate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
+        if let Some(r) = self.rate_hz {
+            if r > plant_rate_hz {
+                return Err(invalid(
+                    "rate_hz",
+                    &format!("at most the plant rate {plant_rate_hz} Hz"),
+                    r,
+                ));
+            }
+        }
+        let h_s = self.update_period_s(plant_rate_hz);
+        for (key, g) in [
+            ("gamma_surge_per_s", self.gamma_surge_per_s),
+            ("gamma_sway_per_s", self.gamma_sway_per_s),
+            ("gamma_yaw_per_s", self.gamma_yaw_per_s),
+        ] {
+            let product = g * h_s;
+            if product.is_nan() || product >= 2.0 {
+                return Err(invalid(
+                    key,
+                    &format!(
+                        "gamma * h < 2 at the update interval h = {h_s} s (gamma < {})",
+                        2.0 / h_s
+                    ),
+                    g,
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_documented_values() {
+        let c = ObserverConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.gains_per_s(), [1.0; 3]);
+        assert_eq!(c.rate_hz, None);
+        assert_eq!(c.effective_settle_time_s(), 5.0);
+        assert_eq!(c.update_period_s(50.0), 0.02);
+        c.check_rate(50.0).unwrap();
+    }
+
+    #[test]
+    fn parses_with_defaults_and_refuses_unknown_keys() {
+        let c: ObserverConfig = toml::from_str("gamma_yaw_per_s = 0.5\nrate_hz = 10.0\n").unwrap();
+        assert_eq!(c.gains_per_s(), [1.0, 1.0, 0.5]);
+        assert_eq!(c.rate_hz, Some(10.0));
+        assert_eq!(c.effective_settle_time_s(), 10.0);
+        assert_eq!(c.max_abs_estimate(), [50_000.0; 3]);
+        let e = toml::from_str::<ObserverConfig>("gamma = 1.0\n").unwrap_err();
+        assert!(e.to_string().contains("unknown field `gamma`"), "{e}");
+        // The resolved scenario written by the supervisor reads back the same.
+        let text = toml::to_string(&c).unwrap();
+        assert_eq!(toml::from_str::<ObserverConfig>(&text).unwrap(), c);
+    }
+
+    #[test]
+    fn out_of_range_names_key() {
+        let c = ObserverConfig {
+            gamma_sway_per_s: 0.0,
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "gamma_sway_per_s");
+        let c = ObserverConfig {
+            max_abs_yaw_nm: f64::NAN,
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "max_abs_yaw_nm");
+        let c = ObserverConfig {
+            settle_time_s: Some(-1.0),
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "settle_time_s");
+    }
+
+    #[test]
+    fn rate_checks_against_the_plant() {
+        // The paper: 0.2 at 0.5 s is fine, 5 at 0.5 s is not.
+        let paper = ObserverConfig {
+            gamma_surge_per_s: 0.2,
+            gamma_sway_per_s: 0.2,
+            gamma_yaw_per_s: 0.2,
+            rate_hz: Some(2.0),
+            ..Default::default()
+        };
+        paper.check_rate(50.0).unwrap();
+        assert_eq!(paper.effective_settle_time_s(), 25.0);
+        let unstable = ObserverConfig {
+            gamma_yaw_per_s: 5.0,
+            ..paper
+        };
+        let e = unstable.check_rate(50.0).unwrap_err();
+        assert_eq!(e.key, "gamma_yaw_per_s");
+        let too_fast = ObserverConfig {
+            rate_hz: Some(100.0),
+            ..Default::default()
+        };
+        assert_eq!(too_fast.check_rate(50.0).unwrap_err().key, "rate_hz");
     }
 }

@@ -21,7 +21,7 @@ fn minimal_file_gets_documented_defaults() {
     let s = parse(MINIMAL).unwrap();
     assert_eq!(s.clock.mode, ClockMode::Lockstep);
     assert_eq!(s.clock.plant_rate_hz, 50.0);
-    assert_eq!(s.controller.kind, ControllerName::Pid);
+    assert_eq!(s.controller.kind, ControllerName::Nmpc);
     assert_eq!(s.los.lookahead_m, 66.7);
     assert!(s.targets.is_empty());
     assert_eq!(s.own_ship.path(), vec![[0.0, 0.0], [1000.0, 0.0]]);
@@ -164,6 +164,12 @@ fn every_shipped_scenario_and_the_readme_example_load() {
     }
     assert!(n >= 3, "found {n} scenarios in {}", dir.display());
     let readme = std::fs::read_to_string(dir.join("README.md")).unwrap();
-    let example = readme.split("```toml\n").nth(1).unwrap().split("```").next().unwrap();
+    let example = readme
+        .split("```toml\n")
+        .nth(1)
+        .unwrap()
+        .split("```")
+        .next()
+        .unwrap();
     parse(example).unwrap_or_else(|e| panic!("README example: {e}"));
 }

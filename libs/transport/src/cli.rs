@@ -40,3 +40,9 @@ pub fn init_logging() {
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a failure of the system.
 pub const EXIT_FAILURE: i32 = 1;
+
+/// Logs `msg` as an error and exits with `code`: how a process main reports a fatal error.
+pub fn exit_with(code: i32, msg: impl std::fmt::Display) -> ! {
+    tracing::error!("{msg}");
+    std::process::exit(code);
+}

@@ -60,8 +60,8 @@ impl Baseline {
         sim_time_ns >= self.next_due_ns
     }
 
-    /// One control step for the measured `state` at `sim_time_ns`.
-    pub fn step(&mut self, sim_time_ns: u64, state: &VesselStateSample) -> BaselineOutput {
+    /// Advances the rate grid and returns the time since the previous step [s].
+    fn tick(&mut self, sim_time_ns: u64) -> f64 {
         let dt_s = self
             .last_ns
             .map_or(0.0, |t| sim_time_ns.saturating_sub(t) as f64 * 1e-9);
@@ -70,30 +70,52 @@ impl Baseline {
         while self.next_due_ns <= sim_time_ns {
             self.next_due_ns += self.period_ns;
         }
-        let x = VesselState {
-            north_m: state.north_m,
-            east_m: state.east_m,
-            heading_rad: state.heading_rad,
-            surge_mps: state.surge_mps,
-            sway_mps: state.sway_mps,
-            yaw_rate_radps: state.yaw_rate_radps,
-        };
+        dt_s
+    }
+
+    fn command(
+        &mut self,
+        x: &VesselState,
+        psi_des_rad: f64,
+        u_des_mps: f64,
+        dt_s: f64,
+    ) -> ControlCommand {
+        let tau = self
+            .pid
+            .compute(&self.params, x, psi_des_rad, u_des_mps, 0.0, dt_s);
+        ControlCommand {
+            tau_surge_n: tau.surge_n,
+            tau_yaw_nm: tau.yaw_nm,
+            heading_ref_rad: psi_des_rad,
+            surge_ref_mps: u_des_mps,
+            yaw_rate_ref_radps: 0.0,
+            source: ControllerKind::Pid as u32,
+            status: 0,
+        }
+    }
+
+    /// One control step following a guidance reference instead of the own LOS (the NMPC's
+    /// fallback follows the same potential-field reference the NMPC does).
+    pub fn step_reference(
+        &mut self,
+        sim_time_ns: u64,
+        state: &VesselStateSample,
+        r: &GuidanceReference,
+    ) -> ControlCommand {
+        let dt_s = self.tick(sim_time_ns);
+        let x = convert::state_from_sample(state);
+        self.command(&x, r.heading_des_rad, r.surge_des_mps, dt_s)
+    }
+
+    /// One control step on the own LOS for the measured `state` at `sim_time_ns`.
+    pub fn step(&mut self, sim_time_ns: u64, state: &VesselStateSample) -> BaselineOutput {
+        let dt_s = self.tick(sim_time_ns);
+        let x = convert::state_from_sample(state);
         let los = self.los.update(x.position(), dt_s);
         // At the end of the path: stop on the last leg's heading.
         let u_des = if los.finished { 0.0 } else { los.speed_des_mps };
-        let tau = self
-            .pid
-            .compute(&self.params, &x, los.course_des_rad, u_des, 0.0, dt_s);
         BaselineOutput {
-            command: ControlCommand {
-                tau_surge_n: tau.surge_n,
-                tau_yaw_nm: tau.yaw_nm,
-                heading_ref_rad: los.course_des_rad,
-                surge_ref_mps: u_des,
-                yaw_rate_ref_radps: 0.0,
-                source: ControllerKind::Pid as u32,
-                status: 0,
-            },
+            command: self.command(&x, los.course_des_rad, u_des, dt_s),
             reference: GuidanceReference {
                 heading_des_rad: los.course_des_rad,
                 surge_des_mps: u_des,

@@ -4,22 +4,32 @@ use clap::Parser;
 use fairway_baseline::ports::{run, BaselinePorts};
 use fairway_baseline::Baseline;
 use fairway_scenario::Scenario;
-use fairway_transport::cli::{init_logging, ProcessArgs, EXIT_BAD_INPUT, EXIT_FAILURE};
+use fairway_transport::cli::{exit_with, init_logging, ProcessArgs, EXIT_BAD_INPUT, EXIT_FAILURE};
+
+/// The common process arguments, and whether to follow the guidance process.
+#[derive(Debug, Parser)]
+struct Args {
+    #[command(flatten)]
+    common: ProcessArgs,
+    /// Track the guidance process's reference instead of the own LOS.
+    #[arg(long)]
+    follow_guidance: bool,
+}
 
 fn main() {
     init_logging();
-    let args = ProcessArgs::parse();
-    let fail = |code: i32, msg: String| -> ! {
-        tracing::error!("{msg}");
-        std::process::exit(code);
-    };
+    let args = Args::parse();
     let scenario =
-        Scenario::load(&args.scenario).unwrap_or_else(|e| fail(EXIT_BAD_INPUT, e.to_string()));
-    let ctl = Baseline::new(&scenario).unwrap_or_else(|e| fail(EXIT_BAD_INPUT, e.to_string()));
+        Scenario::load(&args.common.scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
+    let ctl = Baseline::new(&scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
     let stop = fairway_transport::shutdown::stop_flag();
-    let ports = BaselinePorts::open(&args.prefix, args.in_charge)
-        .unwrap_or_else(|e| fail(EXIT_FAILURE, e.to_string()));
+    let ports = BaselinePorts::open(
+        &args.common.prefix,
+        args.common.in_charge,
+        args.follow_guidance,
+    )
+    .unwrap_or_else(|e| exit_with(EXIT_FAILURE, e));
     if let Err(e) = run(&scenario, ctl, ports, &stop) {
-        fail(EXIT_FAILURE, e.to_string());
+        exit_with(EXIT_FAILURE, e);
     }
 }

@@ -17,37 +17,47 @@ pub struct BaselinePorts {
     bus: Bus,
     state: Sub<VesselStateSample>,
     command: Pub<ControlCommand>,
-    guidance: Option<Pub<GuidanceReference>>,
+    /// Own LOS reference out (standalone) ...
+    guidance_out: Option<Pub<GuidanceReference>>,
+    /// ... or the guidance process's reference in (following).
+    guidance_in: Option<Sub<GuidanceReference>>,
 }
 
 impl BaselinePorts {
     /// `in_charge`: publish on the command service the plant applies; otherwise on the baseline's
-    /// own (the NMPC's fallback). The LOS reference goes to the guidance service either way.
+    /// own (the NMPC's fallback). `follow_guidance`: track the guidance process's reference;
+    /// otherwise follow the own LOS and publish it as the guidance.
     ///
     /// # Errors
     /// [`BusError`].
-    pub fn open(prefix: &str, in_charge: bool) -> Result<Self, BusError> {
+    pub fn open(prefix: &str, in_charge: bool, follow_guidance: bool) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Baseline, prefix)?;
         let command = if in_charge {
             bus.publisher(services::CONTROL_COMMAND)?
         } else {
             bus.publisher(services::CONTROL_BASELINE)?
         };
-        // Until a guidance process exists, the baseline's LOS reference is the guidance.
-        let guidance = Some(bus.publisher(services::GUIDANCE)?);
+        let (guidance_out, guidance_in) = if follow_guidance {
+            (None, Some(bus.subscriber(services::GUIDANCE, 2)?))
+        } else {
+            (Some(bus.publisher(services::GUIDANCE)?), None)
+        };
         Ok(Self {
             state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
             command,
-            guidance,
+            guidance_out,
+            guidance_in,
             bus,
         })
     }
 
-    /// Steps the controller on the newest state if a step is due.
+    /// Steps the controller on the newest state if a step is due. `tick` is the lockstep tick
+    /// being handled (peer samples are then read from earlier ticks only, for determinism).
     fn control(
         &mut self,
         ctl: &mut Baseline,
         health: &mut HealthReporter,
+        tick: Option<u64>,
     ) -> Result<Option<u64>, BusError> {
         let Some((h, state)) = self.state.latest()? else {
             return Ok(None);
@@ -70,12 +80,24 @@ impl BaselinePorts {
             tracing::warn!("skipped a non-finite state (seq {})", h.seq);
             return Ok(Some(h.sim_time_ns));
         }
-        let out = ctl.step(h.sim_time_ns, &state);
         let stamp = Stamp::derived_from(&h);
-        if let Some(g) = self.guidance.as_mut() {
-            g.send(stamp, &out.reference)?;
+        if let Some(sub) = self.guidance_in.as_mut() {
+            let reference = match tick {
+                Some(k) => sub.latest_before(k)?,
+                None => sub.latest()?,
+            };
+            // No reference yet: nothing to follow (the plant holds zero force until one comes).
+            if let Some((_, r)) = reference {
+                let command = ctl.step_reference(h.sim_time_ns, &state, &r);
+                self.command.send(stamp, &command)?;
+            }
+        } else {
+            let out = ctl.step(h.sim_time_ns, &state);
+            if let Some(g) = self.guidance_out.as_mut() {
+                g.send(stamp, &out.reference)?;
+            }
+            self.command.send(stamp, &out.command)?;
         }
-        self.command.send(stamp, &out.command)?;
         Ok(Some(h.sim_time_ns))
     }
 }
@@ -102,7 +124,7 @@ pub fn run(
             let cycle = Instant::now();
             let last = tick.flags & TICK_FLAG_FINAL != 0;
             if !last {
-                ports.control(&mut ctl, &mut health)?;
+                ports.control(&mut ctl, &mut health, Some(tick.tick))?;
             }
             lockstep.done(&tick)?;
             health.cycle(tick.sim_time_ns, cycle.elapsed());
@@ -119,7 +141,7 @@ pub fn run(
         let mut k: u32 = 0;
         while !stop.load(Ordering::Relaxed) {
             let cycle = Instant::now();
-            if let Some(t) = ports.control(&mut ctl, &mut health)? {
+            if let Some(t) = ports.control(&mut ctl, &mut health, None)? {
                 health.cycle(t, cycle.elapsed());
             } else {
                 health.publish_if_due();

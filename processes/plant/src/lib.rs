@@ -129,23 +129,6 @@ pub struct PlantSim {
     command: Option<(ControlCommand, u64)>,
 }
 
-fn sample_of(x: &VesselState) -> VesselStateSample {
-    let (s, c) = x.heading_rad.sin_cos();
-    // Velocity over ground in NED: body velocity rotated (the kinematics carry nu).
-    let vn = x.surge_mps * c - x.sway_mps * s;
-    let ve = x.surge_mps * s + x.sway_mps * c;
-    VesselStateSample {
-        north_m: x.north_m,
-        east_m: x.east_m,
-        heading_rad: wrap_pi(x.heading_rad),
-        surge_mps: x.surge_mps,
-        sway_mps: x.sway_mps,
-        yaw_rate_radps: x.yaw_rate_radps,
-        course_rad: ve.atan2(vn),
-        speed_over_ground_mps: vn.hypot(ve),
-    }
-}
-
 impl PlantSim {
     /// Builds the world of `scenario` at tick 0.
     ///
@@ -297,7 +280,7 @@ impl PlantSim {
             ..Default::default()
         };
         for (slot, t) in targets.ships.iter_mut().zip(&self.targets) {
-            let s = sample_of(&t.state);
+            let s = convert::sample_from_state(&t.state);
             *slot = TargetShip {
                 id: t.id,
                 reserved: 0,
@@ -310,8 +293,8 @@ impl PlantSim {
             };
         }
         PlantOutputs {
-            measured: sample_of(&self.measured),
-            truth: sample_of(&self.own),
+            measured: convert::sample_from_state(&self.measured),
+            truth: convert::sample_from_state(&self.own),
             applied: self.applied,
             disturbance: TrueDisturbance {
                 wind: BodyForce::from_array(env.wind_body),

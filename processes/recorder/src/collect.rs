@@ -2,7 +2,10 @@
 
 use crate::run_data::{OwnSample, RefSample, RunData, TargetSample, TargetTrack};
 use fairway_scenario::Scenario;
-use fairway_types::{ControlCommand, Heartbeat, ProcessRole, TargetShips, VesselStateSample};
+use fairway_types::{
+    ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole, TargetShips,
+    TrueDisturbance, VesselStateSample,
+};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -26,6 +29,12 @@ pub struct ProcessHealth {
 pub struct Collector {
     run: RunData,
     health: BTreeMap<&'static str, ProcessHealth>,
+    /// NMPC statuses in order.
+    pub nmpc: Vec<NmpcStatus>,
+    /// Observer estimates by tick.
+    pub estimates: BTreeMap<u64, DisturbanceEstimate>,
+    /// True disturbance by tick.
+    pub true_disturbance: BTreeMap<u64, TrueDisturbance>,
 }
 
 impl Collector {
@@ -57,6 +66,9 @@ impl Collector {
                 ..Default::default()
             },
             health: BTreeMap::new(),
+            nmpc: Vec::new(),
+            estimates: BTreeMap::new(),
+            true_disturbance: BTreeMap::new(),
         }
     }
 
@@ -115,6 +127,16 @@ impl Collector {
         e.samples_skipped = h.samples_skipped;
         e.errors = h.errors;
         e.cycles = h.cycles;
+    }
+
+    /// A true disturbance of `tick`.
+    pub fn true_disturbance(&mut self, tick: u64, d: &TrueDisturbance) {
+        self.true_disturbance.insert(tick, *d);
+    }
+
+    /// An observer estimate of `tick`.
+    pub fn estimate(&mut self, tick: u64, e: &DisturbanceEstimate) {
+        self.estimates.insert(tick, *e);
     }
 
     /// Health per process.

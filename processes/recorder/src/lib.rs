@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod collect;
+pub mod controller_stats;
 pub mod log;
 pub mod metrics;
 pub mod plots;

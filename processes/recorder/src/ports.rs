@@ -2,6 +2,7 @@
 //! feeds the log and the [`Collector`], and writes the outputs at the end of the run.
 
 use crate::collect::Collector;
+use crate::controller_stats;
 use crate::log::{LogHeader, LogWriteError, McapLog, PendingMessage, TickOrderer, TopicDef};
 use crate::metrics::{summarize, Thresholds};
 use crate::plots::{plot_states, plot_trajectory};
@@ -41,7 +42,7 @@ struct Topic<T: Wire> {
 
 /// The services the log holds, in canonical order (heartbeats and lockstep acknowledgements are
 /// wall-clock driven and would make the log nondeterministic: they go to the summary instead).
-fn logged_services() -> [ServiceSpec; 9] {
+fn logged_services() -> [ServiceSpec; 12] {
     [
         services::CLOCK,
         services::OWNSHIP_STATE,
@@ -52,6 +53,9 @@ fn logged_services() -> [ServiceSpec; 9] {
         services::GUIDANCE,
         services::CONTROL_COMMAND,
         services::CONTROL_BASELINE,
+        services::DISTURBANCE,
+        services::NMPC_STATUS,
+        services::NMPC_PLAN,
     ]
 }
 
@@ -70,6 +74,9 @@ fn topic_defs() -> Vec<TopicDef> {
         def::<GuidanceReference>(s[6]),
         def::<ControlCommand>(s[7]),
         def::<ControlCommand>(s[8]),
+        def::<DisturbanceEstimate>(s[9]),
+        def::<NmpcStatus>(s[10]),
+        def::<NmpcPlan>(s[11]),
     ]
 }
 
@@ -120,6 +127,9 @@ pub struct RecorderPorts {
     guidance: Topic<GuidanceReference>,
     command: Topic<ControlCommand>,
     baseline: Topic<ControlCommand>,
+    estimate: Topic<DisturbanceEstimate>,
+    nmpc_status: Topic<NmpcStatus>,
+    nmpc_plan: Topic<NmpcPlan>,
     health: Sub<Heartbeat>,
 }
 
@@ -139,6 +149,9 @@ impl RecorderPorts {
             guidance: Topic::open(&bus, 6)?,
             command: Topic::open(&bus, 7)?,
             baseline: Topic::open(&bus, 8)?,
+            estimate: Topic::open(&bus, 9)?,
+            nmpc_status: Topic::open(&bus, 10)?,
+            nmpc_plan: Topic::open(&bus, 11)?,
             health: bus.subscriber(services::HEALTH, RECORDER_BUFFER)?,
             bus,
         })
@@ -149,13 +162,17 @@ impl RecorderPorts {
         self.applied.drain(orderer, |_, _| {})?;
         self.truth
             .drain(orderer, |h, v| c.own_truth(h.sim_time_ns, v))?;
-        self.disturbance.drain(orderer, |_, _| {})?;
+        self.disturbance
+            .drain(orderer, |h, v| c.true_disturbance(h.tick, v))?;
         self.targets
             .drain(orderer, |h, v| c.targets(h.sim_time_ns, v))?;
         self.guidance.drain(orderer, |_, _| {})?;
         self.command
             .drain(orderer, |h, v| c.command(h.sim_time_ns, v))?;
         self.baseline.drain(orderer, |_, _| {})?;
+        self.estimate.drain(orderer, |h, v| c.estimate(h.tick, v))?;
+        self.nmpc_status.drain(orderer, |_, v| c.nmpc.push(*v))?;
+        self.nmpc_plan.drain(orderer, |_, _| {})?;
         self.health.drain(|_, h| c.heartbeat(h))?;
         Ok(())
     }
@@ -290,6 +307,9 @@ fn write_outputs(
     messages: u64,
     out_dir: &Path,
 ) -> Result<(), RecorderError> {
+    let nmpc = controller_stats::nmpc_summary(&collector.nmpc);
+    let observer =
+        controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
     let (run, health) = collector.finish(wall_time_s, completed);
     let e = &scenario.evaluation;
     let thresholds = Thresholds {
@@ -309,6 +329,15 @@ fn write_outputs(
             "processes".into(),
             serde_json::to_value(&health).unwrap_or_default(),
         );
+        if let Some(n) = nmpc {
+            obj.insert("nmpc".into(), serde_json::to_value(n).unwrap_or_default());
+        }
+        if let Some(o) = observer {
+            obj.insert(
+                "observer".into(),
+                serde_json::to_value(o).unwrap_or_default(),
+            );
+        }
     }
     let path = out_dir.join("summary.json");
     let text = serde_json::to_string_pretty(&json).unwrap_or_default() + "\n";

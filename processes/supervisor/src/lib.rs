@@ -67,35 +67,36 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
             out_dir.display().to_string(),
         ]
     };
-    let controller = match scenario.controller.kind {
-        ControllerName::Pid => ProcessRole::Baseline,
+    let spec = |role: ProcessRole, extra: &[&str]| {
+        let mut args = common();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        ProcessSpec { role, args }
     };
-    // Every consumer of plant ticks takes part in lockstep; the controller in charge publishes
-    // the command the plant applies.
-    let participants = [controller, ProcessRole::Recorder];
-    let mut processes = vec![ProcessSpec {
-        role: ProcessRole::Recorder,
-        args: common(),
-    }];
-    let mut controller_args = common();
-    controller_args.push("--in-charge".into());
-    processes.push(ProcessSpec {
-        role: controller,
-        args: controller_args,
-    });
-    let mut plant_args = common();
-    plant_args.push("--participants".into());
-    plant_args.push(
-        participants
-            .iter()
-            .map(|r| r.name())
-            .collect::<Vec<_>>()
-            .join(","),
-    );
-    processes.push(ProcessSpec {
-        role: ProcessRole::Plant,
-        args: plant_args,
-    });
+    let mut processes = vec![spec(ProcessRole::Recorder, &[])];
+    match scenario.controller.kind {
+        ControllerName::Pid => {
+            // The paper's baseline: its own LOS, no potential fields, in charge.
+            processes.push(spec(ProcessRole::Baseline, &["--in-charge"]));
+        }
+        kind @ (ControllerName::Nmpc | ControllerName::NmpcNoObserver) => {
+            // The observer runs for both (its estimate is logged and scored); only `nmpc` uses it.
+            processes.push(spec(ProcessRole::Guidance, &[]));
+            processes.push(spec(ProcessRole::Observer, &[]));
+            processes.push(spec(ProcessRole::Baseline, &["--follow-guidance"]));
+            let mut nmpc = vec!["--in-charge"];
+            if kind == ControllerName::NmpcNoObserver {
+                nmpc.push("--no-observer");
+            }
+            processes.push(spec(ProcessRole::Nmpc, &nmpc));
+        }
+    }
+    // Every consumer of plant ticks takes part in lockstep.
+    let participants = processes
+        .iter()
+        .map(|p| p.role.name())
+        .collect::<Vec<_>>()
+        .join(",");
+    processes.push(spec(ProcessRole::Plant, &["--participants", &participants]));
     RunPlan {
         prefix: prefix.into(),
         out_dir: out_dir.to_path_buf(),
@@ -341,26 +342,59 @@ mod tests {
         .unwrap()
     }
 
+    fn roles(plan: &RunPlan) -> Vec<ProcessRole> {
+        plan.processes.iter().map(|p| p.role).collect()
+    }
+
+    fn args_of(plan: &RunPlan, role: ProcessRole) -> &[String] {
+        &plan.processes.iter().find(|p| p.role == role).unwrap().args
+    }
+
     #[test]
     fn pid_plan_runs_plant_baseline_and_recorder_in_lockstep() {
-        let plan = plan(&scenario(), Path::new("/tmp/out"), "fwtest_");
-        let roles: Vec<_> = plan.processes.iter().map(|p| p.role).collect();
+        let mut s = scenario();
+        s.controller.kind = ControllerName::Pid;
+        let plan = plan(&s, Path::new("/tmp/out"), "fwtest_");
         assert_eq!(
-            roles,
+            roles(&plan),
             vec![
                 ProcessRole::Recorder,
                 ProcessRole::Baseline,
                 ProcessRole::Plant
             ]
         );
-        let plant = &plan.processes[2].args;
+        let plant = args_of(&plan, ProcessRole::Plant);
         let i = plant.iter().position(|a| a == "--participants").unwrap();
-        assert_eq!(plant[i + 1], "baseline,recorder");
-        assert!(plan.processes[1].args.contains(&"--in-charge".to_string()));
+        assert_eq!(plant[i + 1], "recorder,baseline");
+        assert!(args_of(&plan, ProcessRole::Baseline).contains(&"--in-charge".to_string()));
         assert!(plan
             .processes
             .iter()
             .all(|p| p.args.contains(&"fwtest_".to_string())));
+    }
+
+    #[test]
+    fn nmpc_plans_put_the_nmpc_in_charge_with_the_baseline_as_fallback() {
+        for (kind, no_observer) in [
+            (ControllerName::Nmpc, false),
+            (ControllerName::NmpcNoObserver, true),
+        ] {
+            let mut s = scenario();
+            s.controller.kind = kind;
+            let plan = plan(&s, Path::new("/tmp/out"), "fwtest_");
+            assert_eq!(plan.processes.len(), 6);
+            let nmpc = args_of(&plan, ProcessRole::Nmpc);
+            assert!(nmpc.contains(&"--in-charge".to_string()));
+            assert_eq!(nmpc.contains(&"--no-observer".to_string()), no_observer);
+            let baseline = args_of(&plan, ProcessRole::Baseline);
+            assert!(!baseline.contains(&"--in-charge".to_string()));
+            assert!(baseline.contains(&"--follow-guidance".to_string()));
+            let plant = args_of(&plan, ProcessRole::Plant);
+            assert_eq!(
+                plant.last().unwrap(),
+                "recorder,guidance,observer,baseline,nmpc"
+            );
+        }
     }
 
     #[test]

@@ -1,0 +1,301 @@
+//! Guidance: LOS path following and the paper's artificial potential fields, turned into a
+//! heading, a speed and a weight for the controllers.
+//!
+//! Per step (section 3 of the paper, method.md section 3):
+//! - every track within `d_safe` repels with F_i = eta (1/rho - 1/d_safe) (q - q_i) / rho^3,
+//!   and so does the closest grounding point; F = sum F_i, alpha = atan2(F_E, F_N);
+//! - the closest of them at distance d_min decides the mode: within `r_safety` of a track,
+//!   psi_des blends from psi_LOS towards alpha - gamma (the starboard tilt) with weight
+//!   w = 1 - d_min / r_safety, and u_des from u_sp towards u_safety = u_sp / 2; within
+//!   `r_grounding` of a hazard the same without the tilt, towards u_grounding;
+//! - angles are blended on the circle: psi_des = psi_LOS + w wrap(target - psi_LOS);
+//! - `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, clamped to [0, 1]
+//!   (with eta = 1 and metres, |F| is ~1e-6 at 100 m and useless as a raw weight).
+//!
+//! Beyond the paper, each with an off switch ([`GuidanceParams::colregs`],
+//! [`GuidanceParams::predict_targets`]):
+//! - COLREG roles ([`colreg`]): a stand-on target (crossing from port, being overtaken) exerts
+//!   no field until it is within `stand_on_act_range_m` on a predicted CPA below `min_cpa_m`
+//!   (rule 17: keep course and speed until the give-way ship is not acting); a give-way target
+//!   acts from `give_way_range_m`, earlier than `r_safety`.
+//! - Predicted targets: a track repels from where its constant-velocity motion takes it at
+//!   min(TCPA, `prediction_horizon_s`) rather than from where it is now.
+
+#![warn(missing_docs)]
+
+pub mod colreg;
+pub mod ports;
+
+use colreg::{ClassifierLimits, ColregTracker, Encounter, Kinematics, Role};
+use fairway_model::geometry::{cpa, wrap_pi};
+use serde::{Deserialize, Serialize};
+
+/// Guidance parameters (from the scenario's `[guidance]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GuidanceParams {
+    /// Repulsive coefficient eta (paper: 1).
+    pub eta: f64,
+    /// Range of the repulsive fields d_safe [m] (paper: the radar range, 2000 m).
+    pub d_safe_m: f64,
+    /// Collision-avoidance radius r_safety [m].
+    pub r_safety_m: f64,
+    /// Starboard tilt gamma [rad] (paper: pi/4).
+    pub gamma_rad: f64,
+    /// Speed near a target, as a fraction of u_sp (paper: 1/2).
+    pub u_safety_fraction: f64,
+    /// Anti-grounding radius r_grounding [m].
+    pub r_grounding_m: f64,
+    /// Speed near hazards u_grounding [m/s].
+    pub u_grounding_mps: f64,
+    /// COLREG roles on.
+    pub colregs: bool,
+    /// A give-way target acts from this range [m] (>= r_safety).
+    pub give_way_range_m: f64,
+    /// A stand-on target acts only within this range ... [m].
+    pub stand_on_act_range_m: f64,
+    /// ... and only when its predicted CPA is below this [m].
+    pub min_cpa_m: f64,
+    /// Targets are classified within this range [m].
+    pub colreg_range_m: f64,
+    /// Use constant-velocity predictions of the tracks.
+    pub predict_targets: bool,
+    /// Horizon of those predictions [s] (the NMPC's 30 s).
+    pub prediction_horizon_s: f64,
+}
+
+impl Default for GuidanceParams {
+    fn default() -> Self {
+        Self {
+            eta: 1.0,
+            d_safe_m: 2000.0,
+            r_safety_m: 600.0,
+            gamma_rad: std::f64::consts::FRAC_PI_4,
+            u_safety_fraction: 0.5,
+            r_grounding_m: 150.0,
+            u_grounding_mps: 3.0,
+            colregs: true,
+            give_way_range_m: 900.0,
+            stand_on_act_range_m: 350.0,
+            min_cpa_m: 100.0,
+            colreg_range_m: 1500.0,
+            predict_targets: true,
+            prediction_horizon_s: 30.0,
+        }
+    }
+}
+
+/// A tracked ship: position (N, E) [m] and velocity over ground (N, E) [m/s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track {
+    /// Track id.
+    pub id: u32,
+    /// Position [m].
+    pub position: [f64; 2],
+    /// Velocity [m/s].
+    pub velocity: [f64; 2],
+}
+
+/// The own ship as guidance sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OwnShip {
+    /// Position [m].
+    pub position: [f64; 2],
+    /// Velocity over ground [m/s].
+    pub velocity: [f64; 2],
+}
+
+/// Which field is in charge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// LOS only.
+    PathFollowing,
+    /// A target's field.
+    CollisionAvoidance,
+    /// The grounding field.
+    AntiGrounding,
+}
+
+/// One step's reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuidanceOutput {
+    /// Desired heading [rad].
+    pub heading_des_rad: f64,
+    /// Desired surge [m/s].
+    pub surge_des_mps: f64,
+    /// Normalised field magnitude in [0, 1].
+    pub weight_mu: f64,
+    /// Distance to the closest active obstacle [m] (infinite without one).
+    pub d_min_m: f64,
+    /// Mode in charge.
+    pub mode: Mode,
+    /// The latched encounters, with whether each one's field is active.
+    pub encounters: Vec<(u32, Encounter, bool)>,
+}
+
+/// Repulsive force of one obstacle at `q_i` on a point at `q` (zero beyond `d_safe`).
+pub fn repulsive_force(q: [f64; 2], q_i: [f64; 2], eta: f64, d_safe_m: f64) -> [f64; 2] {
+    let d = [q[0] - q_i[0], q[1] - q_i[1]];
+    let rho = d[0].hypot(d[1]).max(1e-3);
+    if rho >= d_safe_m {
+        return [0.0; 2];
+    }
+    let k = eta * (1.0 / rho - 1.0 / d_safe_m) / rho.powi(3);
+    [k * d[0], k * d[1]]
+}
+
+/// The potential-field guidance with its COLREG latch.
+#[derive(Debug, Clone, Default)]
+pub struct Guidance {
+    params: GuidanceParams,
+    colregs: ColregTracker,
+}
+
+impl Guidance {
+    /// A guidance with `params`.
+    pub fn new(params: GuidanceParams) -> Self {
+        Self {
+            params,
+            colregs: ColregTracker::new(
+                ClassifierLimits::default(),
+                params.colreg_range_m,
+                params.r_safety_m,
+            ),
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GuidanceParams {
+        &self.params
+    }
+
+    /// One step at `t_s`: the LOS heading and speed plan, the tracks and the closest grounding
+    /// point (if any) give the reference.
+    pub fn step(
+        &mut self,
+        t_s: f64,
+        own: &OwnShip,
+        psi_los_rad: f64,
+        u_sp_mps: f64,
+        tracks: &[Track],
+        grounding_point: Option<[f64; 2]>,
+    ) -> GuidanceOutput {
+        let p = self.params;
+        let q = own.position;
+        let own_k = kinematics(own.position, own.velocity);
+        let mut force = [0.0; 2];
+        // The closest active track, by blend distance (scaled so a give-way target's longer
+        // reach plays the part of r_safety), and its true distance.
+        let mut closest_track = f64::INFINITY;
+        let mut closest_track_true = f64::INFINITY;
+        let mut encounters = Vec::new();
+        self.colregs.retain(|id| tracks.iter().any(|t| t.id == id));
+        for t in tracks {
+            let rel = [t.position[0] - q[0], t.position[1] - q[1]];
+            let v_rel = [
+                t.velocity[0] - own.velocity[0],
+                t.velocity[1] - own.velocity[1],
+            ];
+            let (tcpa_s, dcpa_m) = cpa(rel, v_rel);
+            let source = if p.predict_targets {
+                let tp = tcpa_s.min(p.prediction_horizon_s);
+                [
+                    t.position[0] + t.velocity[0] * tp,
+                    t.position[1] + t.velocity[1] * tp,
+                ]
+            } else {
+                t.position
+            };
+            let distance = (q[0] - source[0]).hypot(q[1] - source[1]);
+            let mut active = true;
+            let mut reach = p.r_safety_m;
+            if p.colregs {
+                let target_k = kinematics(t.position, t.velocity);
+                let latched = self.colregs.update(t_s, t.id, &own_k, &target_k);
+                if let Some(e) = latched {
+                    match e.situation.role() {
+                        Role::StandOn => {
+                            let range = rel[0].hypot(rel[1]);
+                            active = range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
+                        }
+                        Role::GiveWay => reach = p.give_way_range_m.max(p.r_safety_m),
+                    }
+                    encounters.push((t.id, e, active));
+                }
+            }
+            if !active {
+                continue;
+            }
+            let f = repulsive_force(q, source, p.eta, p.d_safe_m);
+            force[0] += f[0];
+            force[1] += f[1];
+            // Scale the distance so that `reach` plays the part of r_safety in the blend.
+            let scaled = distance * p.r_safety_m / reach;
+            if scaled < closest_track {
+                closest_track = scaled;
+                closest_track_true = distance;
+            }
+        }
+        let ground = grounding_point.map(|g| {
+            let f = repulsive_force(q, g, p.eta, p.d_safe_m);
+            force[0] += f[0];
+            force[1] += f[1];
+            (q[0] - g[0]).hypot(q[1] - g[1])
+        });
+        let magnitude = force[0].hypot(force[1]);
+        let alpha = force[1].atan2(force[0]);
+        let unit = repulsive_force([p.r_safety_m, 0.0], [0.0; 2], p.eta, p.d_safe_m)[0];
+        let weight_mu = if unit > 0.0 {
+            (magnitude / unit).min(1.0)
+        } else {
+            0.0
+        };
+        let d_ground = ground.unwrap_or(f64::INFINITY);
+        let blend = |target: f64, w: f64| wrap_pi(psi_los_rad + w * wrap_pi(target - psi_los_rad));
+        let (heading_des_rad, surge_des_mps, d_min_m, mode) =
+            if closest_track <= d_ground && closest_track <= p.r_safety_m && magnitude > 0.0 {
+                let w = 1.0 - closest_track / p.r_safety_m;
+                let u_safety = p.u_safety_fraction * u_sp_mps;
+                (
+                    blend(alpha - p.gamma_rad, w),
+                    (1.0 - w) * u_sp_mps + w * u_safety,
+                    closest_track_true,
+                    Mode::CollisionAvoidance,
+                )
+            } else if d_ground < closest_track && d_ground <= p.r_grounding_m && magnitude > 0.0 {
+                let w = 1.0 - d_ground / p.r_grounding_m;
+                (
+                    blend(alpha, w),
+                    (1.0 - w) * u_sp_mps + w * p.u_grounding_mps.min(u_sp_mps),
+                    d_ground,
+                    Mode::AntiGrounding,
+                )
+            } else {
+                (
+                    wrap_pi(psi_los_rad),
+                    u_sp_mps,
+                    closest_track_true.min(d_ground),
+                    Mode::PathFollowing,
+                )
+            };
+        GuidanceOutput {
+            heading_des_rad,
+            surge_des_mps,
+            weight_mu,
+            d_min_m,
+            mode,
+            encounters,
+        }
+    }
+}
+
+fn kinematics(position: [f64; 2], velocity: [f64; 2]) -> Kinematics {
+    Kinematics {
+        position,
+        course_rad: velocity[1].atan2(velocity[0]),
+        speed_mps: velocity[0].hypot(velocity[1]),
+    }
+}
+
+#[cfg(test)]
+mod tests;

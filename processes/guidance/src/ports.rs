@@ -1,0 +1,239 @@
+//! The guidance process's adapter to the bus.
+//!
+//! Until the tracking process exists, guidance takes the target list the plant publishes
+//! (`fairway/truth/targets`) as the output of a perfect tracker; this function is the one place
+//! to change when tracks arrive.
+
+use crate::{Guidance, GuidanceParams, Mode, OwnShip, Track};
+use fairway_model::geometry::rotate_body_to_ned;
+use fairway_model::los::LosGuidance;
+use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
+use fairway_transport::health::HealthReporter;
+use fairway_transport::lockstep::LockstepParticipant;
+use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::{
+    services, ClockTick, GuidanceMode, GuidanceReference, HealthState, ProcessRole, SampleHeader,
+    TargetShips, VesselStateSample, TICK_FLAG_FINAL,
+};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Guidance parameters of a scenario's `[guidance]`.
+pub fn params(c: &GuidanceConfig) -> GuidanceParams {
+    GuidanceParams {
+        eta: c.eta,
+        d_safe_m: c.d_safe_m,
+        r_safety_m: c.r_safety_m,
+        gamma_rad: c.gamma_deg.to_radians(),
+        u_safety_fraction: c.u_safety_fraction,
+        r_grounding_m: c.r_grounding_m,
+        u_grounding_mps: c.u_grounding_mps,
+        colregs: c.colregs,
+        give_way_range_m: c.give_way_range_m,
+        stand_on_act_range_m: c.stand_on_act_range_m,
+        min_cpa_m: c.min_cpa_m,
+        colreg_range_m: c.colreg_range_m,
+        predict_targets: c.predict_targets,
+        prediction_horizon_s: c.prediction_horizon_s,
+    }
+}
+
+fn tracks_of(targets: &TargetShips) -> Vec<Track> {
+    targets
+        .valid()
+        .iter()
+        .map(|t| Track {
+            id: t.id,
+            position: [t.north_m, t.east_m],
+            velocity: [
+                t.speed_mps * t.course_rad.cos(),
+                t.speed_mps * t.course_rad.sin(),
+            ],
+        })
+        .collect()
+}
+
+/// Guidance with its LOS path and rate.
+pub struct GuidanceNode {
+    guidance: Guidance,
+    los: LosGuidance,
+    period_ns: u64,
+    next_due_ns: u64,
+    last_ns: Option<u64>,
+}
+
+impl GuidanceNode {
+    /// The guidance of `scenario`'s own ship.
+    ///
+    /// # Errors
+    /// A degenerate path.
+    pub fn new(scenario: &Scenario) -> Result<Self, fairway_model::los::LosNewError> {
+        let (_, los) = convert::own_ship(scenario)?;
+        Ok(Self {
+            guidance: Guidance::new(params(&scenario.guidance)),
+            los,
+            period_ns: (1e9 / scenario.guidance.rate_hz).round() as u64,
+            next_due_ns: 0,
+            last_ns: None,
+        })
+    }
+
+    /// One step on the measured state at `sim_time_ns` with the current targets.
+    pub fn step(
+        &mut self,
+        sim_time_ns: u64,
+        s: &VesselStateSample,
+        targets: &TargetShips,
+    ) -> GuidanceReference {
+        let dt_s = self
+            .last_ns
+            .map_or(0.0, |t| sim_time_ns.saturating_sub(t) as f64 * 1e-9);
+        self.last_ns = Some(sim_time_ns);
+        while self.next_due_ns <= sim_time_ns {
+            self.next_due_ns += self.period_ns;
+        }
+        let los = self.los.update([s.north_m, s.east_m], dt_s);
+        let u_sp = if los.finished { 0.0 } else { los.speed_des_mps };
+        let own = OwnShip {
+            position: [s.north_m, s.east_m],
+            velocity: rotate_body_to_ned(s.heading_rad, [s.surge_mps, s.sway_mps]),
+        };
+        let out = self.guidance.step(
+            sim_time_ns as f64 * 1e-9,
+            &own,
+            los.course_des_rad,
+            u_sp,
+            &tracks_of(targets),
+            None,
+        );
+        let mode = match out.mode {
+            _ if los.finished => GuidanceMode::Finished,
+            Mode::PathFollowing => GuidanceMode::PathFollowing,
+            Mode::CollisionAvoidance => GuidanceMode::CollisionAvoidance,
+            Mode::AntiGrounding => GuidanceMode::AntiGrounding,
+        };
+        GuidanceReference {
+            heading_des_rad: out.heading_des_rad,
+            surge_des_mps: out.surge_des_mps,
+            yaw_rate_des_radps: 0.0,
+            weight_mu: out.weight_mu,
+            d_min_m: if out.d_min_m.is_finite() {
+                out.d_min_m
+            } else {
+                f64::MAX
+            },
+            cross_track_m: los.cross_track_m,
+            course_los_rad: los.course_des_rad,
+            active_leg: los.active_leg as u32,
+            mode: mode as u32,
+        }
+    }
+
+    fn due(&self, sim_time_ns: u64) -> bool {
+        sim_time_ns >= self.next_due_ns
+    }
+}
+
+/// The guidance process's ports.
+pub struct GuidancePorts {
+    bus: Bus,
+    state: Sub<VesselStateSample>,
+    targets: Sub<TargetShips>,
+    reference: Pub<GuidanceReference>,
+}
+
+impl GuidancePorts {
+    /// Opens the ports.
+    ///
+    /// # Errors
+    /// [`BusError`].
+    pub fn open(prefix: &str) -> Result<Self, BusError> {
+        let bus = Bus::new(ProcessRole::Guidance, prefix)?;
+        Ok(Self {
+            state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
+            targets: bus.subscriber(services::TRUTH_TARGETS, 1)?,
+            reference: bus.publisher(services::GUIDANCE)?,
+            bus,
+        })
+    }
+
+    fn step(
+        &mut self,
+        node: &mut GuidanceNode,
+        health: &mut HealthReporter,
+    ) -> Result<Option<SampleHeader>, BusError> {
+        let Some((h, s)) = self.state.latest()? else {
+            return Ok(None);
+        };
+        if !node.due(h.sim_time_ns) {
+            return Ok(Some(h));
+        }
+        let targets = self.targets.latest()?.map(|(_, t)| t).unwrap_or_default();
+        let finite = [s.north_m, s.east_m, s.heading_rad, s.surge_mps, s.sway_mps]
+            .iter()
+            .all(|v| v.is_finite());
+        if !finite {
+            health.counters().samples_skipped += 1;
+            return Ok(Some(h));
+        }
+        let reference = node.step(h.sim_time_ns, &s, &targets);
+        self.reference.send(Stamp::derived_from(&h), &reference)?;
+        Ok(Some(h))
+    }
+}
+
+/// Runs until the final tick or a stop request.
+///
+/// # Errors
+/// [`BusError`].
+pub fn run(
+    scenario: &Scenario,
+    mut node: GuidanceNode,
+    mut ports: GuidancePorts,
+    stop: &AtomicBool,
+) -> Result<(), BusError> {
+    let mut health = HealthReporter::new(&ports.bus)?;
+    health.set_state(HealthState::Running);
+    if scenario.clock.mode == ClockMode::Lockstep {
+        let mut lockstep = LockstepParticipant::new(&ports.bus)?;
+        while !stop.load(Ordering::Relaxed) {
+            let Some(tick) = lockstep.next_tick(Duration::from_millis(100))? else {
+                health.publish_if_due();
+                continue;
+            };
+            let cycle = Instant::now();
+            let last = tick.flags & TICK_FLAG_FINAL != 0;
+            if !last {
+                ports.step(&mut node, &mut health)?;
+            }
+            lockstep.done(&tick)?;
+            health.cycle(tick.sim_time_ns, cycle.elapsed());
+            if last {
+                break;
+            }
+        }
+    } else {
+        let mut clock: Sub<ClockTick> = ports.bus.subscriber(services::CLOCK, 1)?;
+        let period =
+            Duration::from_secs_f64(1.0 / scenario.guidance.rate_hz / scenario.clock.time_scale);
+        let start = Instant::now();
+        let mut k: u32 = 0;
+        while !stop.load(Ordering::Relaxed) {
+            let cycle = Instant::now();
+            match ports.step(&mut node, &mut health)? {
+                Some(h) => health.cycle(h.sim_time_ns, cycle.elapsed()),
+                None => health.publish_if_due(),
+            }
+            if matches!(clock.latest()?, Some((_, t)) if t.flags & TICK_FLAG_FINAL != 0) {
+                break;
+            }
+            k += 1;
+            if let Some(left) = (start + period * k).checked_duration_since(Instant::now()) {
+                std::thread::sleep(left);
+            }
+        }
+    }
+    health.set_state(HealthState::Stopping);
+    health.publish_if_due();
+    Ok(())
+}
