@@ -1,6 +1,6 @@
 //! Fairway's wire types: the fixed-size samples every process exchanges over iceoryx2.
 //!
-//! Every payload is `#[repr(C)]` plain data (`Copy`, no pointers, no heap), derives
+//! Every payload is `#\[repr(C)\]` plain data (`Copy`, no pointers, no heap), derives
 //! [`ZeroCopySend`] and carries a versioned type name (`fairway::Name/vN`). The version is bumped
 //! on every layout change, so an old binary fails when it opens a service instead of silently
 //! misreading it; the compile-time size asserts at the bottom of this file catch accidental
@@ -116,21 +116,21 @@ impl ProcessRole {
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::VesselStateSample/v1")]
 pub struct VesselStateSample {
-    /// North position [m] (UTM northing in the shipped scenarios).
+    /// North position \[m\] (UTM northing in the shipped scenarios).
     pub north_m: f64,
-    /// East position [m].
+    /// East position \[m\].
     pub east_m: f64,
-    /// Heading, clockwise from North, in [-pi, pi) [rad].
+    /// Heading, clockwise from North, in [-pi, pi) \[rad\].
     pub heading_rad: f64,
-    /// Surge speed, body [m/s].
+    /// Surge speed, body \[m/s\].
     pub surge_mps: f64,
-    /// Sway speed, body [m/s].
+    /// Sway speed, body \[m/s\].
     pub sway_mps: f64,
-    /// Yaw rate, body [rad/s].
+    /// Yaw rate, body \[rad/s\].
     pub yaw_rate_radps: f64,
-    /// Course over ground, NED [rad].
+    /// Course over ground, NED \[rad\].
     pub course_rad: f64,
-    /// Speed over ground [m/s].
+    /// Speed over ground \[m/s\].
     pub speed_over_ground_mps: f64,
 }
 
@@ -139,11 +139,11 @@ pub struct VesselStateSample {
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::BodyForce/v1")]
 pub struct BodyForce {
-    /// Surge force [N].
+    /// Surge force \[N\].
     pub surge_n: f64,
-    /// Sway force [N].
+    /// Sway force \[N\].
     pub sway_n: f64,
-    /// Yaw moment [N m].
+    /// Yaw moment \[N m\].
     pub yaw_nm: f64,
 }
 
@@ -177,7 +177,7 @@ pub struct AppliedForces {
     pub saturated_mask: u32,
     /// [`ControllerKind`] of the command source, as `u32`.
     pub command_source: u32,
-    /// Simulated age of the command when applied [ns] (0 = fresh this step).
+    /// Simulated age of the command when applied \[ns\] (0 = fresh this step).
     pub command_age_ns: u64,
 }
 
@@ -195,13 +195,13 @@ pub struct TrueDisturbance {
     pub current_equivalent: BodyForce,
     /// Sum of the three: the generalised disturbance tau_d the observer estimates.
     pub total_equivalent: BodyForce,
-    /// Wind speed [m/s].
+    /// Wind speed \[m/s\].
     pub wind_speed_mps: f64,
-    /// Direction the wind blows towards, NED [rad].
+    /// Direction the wind blows towards, NED \[rad\].
     pub wind_direction_rad: f64,
-    /// Current speed [m/s].
+    /// Current speed \[m/s\].
     pub current_speed_mps: f64,
-    /// Direction the current flows towards, NED [rad].
+    /// Direction the current flows towards, NED \[rad\].
     pub current_direction_rad: f64,
 }
 
@@ -214,17 +214,17 @@ pub struct TargetShip {
     pub id: u32,
     /// Reserved, zero.
     pub reserved: u32,
-    /// North position [m].
+    /// North position \[m\].
     pub north_m: f64,
-    /// East position [m].
+    /// East position \[m\].
     pub east_m: f64,
-    /// Heading [rad].
+    /// Heading \[rad\].
     pub heading_rad: f64,
-    /// Course over ground [rad].
+    /// Course over ground \[rad\].
     pub course_rad: f64,
-    /// Speed over ground [m/s].
+    /// Speed over ground \[m/s\].
     pub speed_mps: f64,
-    /// Length overall [m].
+    /// Length overall \[m\].
     pub length_m: f64,
 }
 
@@ -267,19 +267,19 @@ pub enum GuidanceMode {
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::GuidanceReference/v1")]
 pub struct GuidanceReference {
-    /// Desired heading [rad].
+    /// Desired heading \[rad\].
     pub heading_des_rad: f64,
-    /// Desired surge speed [m/s].
+    /// Desired surge speed \[m/s\].
     pub surge_des_mps: f64,
-    /// Desired yaw rate [rad/s] (feed-forward, often 0).
+    /// Desired yaw rate \[rad/s\] (feed-forward, often 0).
     pub yaw_rate_des_radps: f64,
     /// Potential-field weight mu (dimensionless, normalised).
     pub weight_mu: f64,
-    /// Distance to the closest obstacle or hazard [m] (infinity encoded as f64::MAX).
+    /// Distance to the closest obstacle or hazard \[m\] (infinity encoded as f64::MAX).
     pub d_min_m: f64,
-    /// Signed cross-track error of the active leg [m] (positive: starboard of the path).
+    /// Signed cross-track error of the active leg \[m\] (positive: starboard of the path).
     pub cross_track_m: f64,
-    /// LOS course [rad].
+    /// LOS course \[rad\].
     pub course_los_rad: f64,
     /// Index of the active path leg.
     pub active_leg: u32,
@@ -319,15 +319,15 @@ impl ControllerKind {
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::ControlCommand/v1")]
 pub struct ControlCommand {
-    /// Surge force [N].
+    /// Surge force \[N\].
     pub tau_surge_n: f64,
-    /// Yaw moment [N m].
+    /// Yaw moment \[N m\].
     pub tau_yaw_nm: f64,
-    /// The heading reference the command tracks [rad] (for logs and plots).
+    /// The heading reference the command tracks \[rad\] (for logs and plots).
     pub heading_ref_rad: f64,
-    /// The surge reference the command tracks [m/s].
+    /// The surge reference the command tracks \[m/s\].
     pub surge_ref_mps: f64,
-    /// The yaw-rate reference [rad/s].
+    /// The yaw-rate reference \[rad/s\].
     pub yaw_rate_ref_radps: f64,
     /// [`ControllerKind`] as `u32`.
     pub source: u32,
@@ -355,11 +355,11 @@ pub enum ClockMode {
 pub struct ClockTick {
     /// Tick number, from 0.
     pub tick: u64,
-    /// Simulated time of the tick [ns].
+    /// Simulated time of the tick \[ns\].
     pub sim_time_ns: u64,
-    /// Plant step [ns].
+    /// Plant step \[ns\].
     pub dt_ns: u64,
-    /// Scenario duration [ns] (for progress displays).
+    /// Scenario duration \[ns\] (for progress displays).
     pub duration_ns: u64,
     /// [`ClockMode`] as `u32`.
     pub mode: u32,
@@ -416,9 +416,9 @@ pub struct Heartbeat {
     pub samples_skipped: u64,
     /// Errors survived (send failures, solver failures, ...).
     pub errors: u64,
-    /// Duration of the last cycle's work [ns] (wall).
+    /// Duration of the last cycle's work \[ns\] (wall).
     pub last_cycle_ns: u64,
-    /// Simulated time the process has reached [ns].
+    /// Simulated time the process has reached \[ns\].
     pub sim_time_ns: u64,
 }
 
@@ -444,21 +444,21 @@ pub const MAX_HORIZON: usize = 128;
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::PlanPoint/v1")]
 pub struct PlanPoint {
-    /// North [m].
+    /// North \[m\].
     pub north_m: f64,
-    /// East [m].
+    /// East \[m\].
     pub east_m: f64,
-    /// Heading [rad] (continuous along the plan, not wrapped).
+    /// Heading \[rad\] (continuous along the plan, not wrapped).
     pub heading_rad: f64,
-    /// Surge [m/s].
+    /// Surge \[m/s\].
     pub surge_mps: f64,
-    /// Sway [m/s].
+    /// Sway \[m/s\].
     pub sway_mps: f64,
-    /// Yaw rate [rad/s].
+    /// Yaw rate \[rad/s\].
     pub yaw_rate_radps: f64,
-    /// Surge force [N].
+    /// Surge force \[N\].
     pub tau_surge_n: f64,
-    /// Yaw moment [N m].
+    /// Yaw moment \[N m\].
     pub tau_yaw_nm: f64,
 }
 
@@ -471,7 +471,7 @@ pub struct NmpcPlan {
     pub count: u32,
     /// Reserved, zero.
     pub reserved: u32,
-    /// Step of the plan [s].
+    /// Step of the plan \[s\].
     pub dt_s: f64,
     /// The points; `count..` are zero.
     #[serde(serialize_with = "serialize_plan_points")]
@@ -520,7 +520,7 @@ pub enum SolverOutcome {
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
 #[type_name("fairway::NmpcStatus/v1")]
 pub struct NmpcStatus {
-    /// Wall time of the solve [ns].
+    /// Wall time of the solve \[ns\].
     pub solve_time_ns: u64,
     /// Optimal cost of the last QP / NLP.
     pub cost: f64,

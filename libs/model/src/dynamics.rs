@@ -1,21 +1,21 @@
 //! The 3-DOF manoeuvring model (Fossen 2011) of the Telemetron, as pure functions.
 //!
-//! State `x = [north_m, east_m, heading_rad, surge_mps, sway_mps, yaw_rate_radps]`
-//! (`eta = [x, y, psi]` in NED, `nu = [u, v, r]` in body). Kinematics and kinetics:
+//! State `x = \[north_m, east_m, heading_rad, surge_mps, sway_mps, yaw_rate_radps\]`
+//! (`eta = \[x, y, psi\]` in NED, `nu = \[u, v, r\]` in body). Kinematics and kinetics:
 //!
 //! ```text
 //! eta' = R(psi) nu
 //! M nu' = tau + d - C(nu_r) nu_r - D(nu_r) nu_r + M nu_c'      nu_r = nu - nu_c
 //! ```
 //!
-//! with `M = diag(m, m, I_z)`, `C(nu) nu = [-m v r, m u r, 0]`,
-//! `D(nu) nu = [(X_u + X_|u|u |u|) u, (Y_v + Y_|v|v |v|) v, (N_r + N_rrr r^2) r]`, `tau` the applied
+//! with `M = diag(m, m, I_z)`, `C(nu) nu = \[-m v r, m u r, 0\]`,
+//! `D(nu) nu = \[(X_u + X_|u|u |u|) u, (Y_v + Y_|v|v |v|) v, (N_r + N_rrr r^2) r\]`, `tau` the applied
 //! force, `d` any further generalised force (wind, waves, an observer's estimate) and `nu_c` the
 //! current in body axes. All functions take their inputs as plain arrays and hold nothing, so an
 //! NMPC can differentiate them (see also [`state_jacobian`]) and tests can run them twice.
 //!
-//! **Current.** `nu_c = R(psi)^T [V_c cos b_c, V_c sin b_c, 0]` for a current that is constant in
-//! NED. Its body-frame derivative `nu_c' = [r v_c, -r u_c, 0]` is kept, as in colav-simulator's
+//! **Current.** `nu_c = R(psi)^T \[V_c cos b_c, V_c sin b_c, 0\]` for a current that is constant in
+//! NED. Its body-frame derivative `nu_c' = \[r v_c, -r u_c, 0\]` is kept, as in colav-simulator's
 //! Telemetron model that the paper ran: without it a boat turning while drifting would leave the
 //! water it floats in. With `M` diagonal and equal in surge and sway the Coriolis terms then
 //! collapse, `-C(nu_r) nu_r + M nu_c' = -C(nu) nu`, so only the damping sees the relative velocity.
@@ -45,11 +45,11 @@ pub struct VesselState {
     pub east_m: f64,
     /// Heading, clockwise from North \[rad\].
     pub heading_rad: f64,
-    /// Surge (forward) velocity over ground [m/s].
+    /// Surge (forward) velocity over ground \[m/s\].
     pub surge_mps: f64,
-    /// Sway (starboard) velocity over ground [m/s].
+    /// Sway (starboard) velocity over ground \[m/s\].
     pub sway_mps: f64,
-    /// Yaw rate, clockwise positive [rad/s].
+    /// Yaw rate, clockwise positive \[rad/s\].
     pub yaw_rate_radps: f64,
 }
 
@@ -78,7 +78,7 @@ impl VesselState {
         }
     }
 
-    /// Body velocity `nu = [u, v, r]`.
+    /// Body velocity `nu = \[u, v, r\]`.
     pub fn nu(&self) -> [f64; 3] {
         [self.surge_mps, self.sway_mps, self.yaw_rate_radps]
     }
@@ -123,7 +123,7 @@ pub struct Tau {
     pub surge_n: f64,
     /// Sway force \[N\].
     pub sway_n: f64,
-    /// Yaw moment, clockwise positive [N m].
+    /// Yaw moment, clockwise positive \[N m\].
     pub yaw_nm: f64,
 }
 
@@ -152,7 +152,7 @@ impl Tau {
     }
 }
 
-/// Coriolis and centripetal force `C(nu) nu = [-m v r, m u r, 0]`.
+/// Coriolis and centripetal force `C(nu) nu = \[-m v r, m u r, 0\]`.
 pub fn coriolis(p: &VesselParams, nu: [f64; 3]) -> [f64; 3] {
     let m = p.mass_kg;
     [-m * nu[1] * nu[2], m * nu[0] * nu[2], 0.0]
@@ -175,7 +175,7 @@ pub fn coriolis_damping(p: &VesselParams, nu: [f64; 3]) -> [f64; 3] {
     [c[0] + d[0], c[1] + d[1], c[2] + d[2]]
 }
 
-/// Body-frame derivative of a current that is constant in NED: `nu_c' = [r v_c, -r u_c, 0]`.
+/// Body-frame derivative of a current that is constant in NED: `nu_c' = \[r v_c, -r u_c, 0\]`.
 fn current_body_rate(nu: [f64; 3], nu_c: [f64; 3]) -> [f64; 3] {
     [nu[2] * nu_c[1], -nu[2] * nu_c[0], 0.0]
 }
@@ -208,9 +208,9 @@ pub fn nu_dot(
     out
 }
 
-/// `x'` for the state `x = [north, east, psi, u, v, r]`.
+/// `x'` for the state `x = \[north, east, psi, u, v, r\]`.
 ///
-/// `tau`, `d` in body axes; `current_ned_mps = [north, east]` is rotated into body axes with the
+/// `tau`, `d` in body axes; `current_ned_mps = \[north, east\]` is rotated into body axes with the
 /// state's own heading, so the current stays fixed in NED while the boat turns.
 pub fn state_derivative(
     p: &VesselParams,
@@ -359,7 +359,7 @@ pub fn equivalent_disturbance(
 }
 
 /// Steady surge speed for a constant surge force in calm water (`v = r = 0`): the root of
-/// `X_u u + X_|u|u |u| u = tau`, with the sign of `tau` [m/s].
+/// `X_u u + X_|u|u |u| u = tau`, with the sign of `tau` \[m/s\].
 ///
 /// 13 100 N gives 9.67 m/s and -6550 N gives -6.78 m/s. Without any damping the speed is
 /// unbounded and the result is `+-inf` (or 0 for `tau = 0`).

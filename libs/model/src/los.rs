@@ -39,9 +39,9 @@ use crate::geometry::wrap_pi;
 pub struct LosParams {
     /// Lookahead distance `Delta`; `K_p = 1/Delta` \[m\].
     pub lookahead_m: f64,
-    /// Integral gain `K_i` [1/(m s)] (default 0).
+    /// Integral gain `K_i` \[1/(m s)\] (default 0).
     pub k_i: f64,
-    /// Clamp of the cross-track integral `|int e|` (anti-windup) [m s] (default 1000).
+    /// Clamp of the cross-track integral `|int e|` (anti-windup) \[m s\] (default 1000).
     pub cross_track_int_max_m_s: f64,
     /// The integral only runs while `|e|` is below this (default 50, colav-simulator's) \[m\].
     pub cross_track_int_threshold_m: f64,
@@ -152,10 +152,10 @@ pub struct LosOutput {
     pub cross_track_m: f64,
     /// Along-track distance from the leg's first waypoint \[m\] (beyond the leg's length once past).
     pub along_track_m: f64,
-    /// Index `k` of the active leg, from `waypoints[k]` to `waypoints[k + 1]`; stays at the last
+    /// Index `k` of the active leg, from `waypoints\[k\]` to `waypoints\[k + 1\]`; stays at the last
     /// leg after the end.
     pub active_leg: usize,
-    /// Speed of the active leg, `speeds[k + 1]` [m/s].
+    /// Speed of the active leg, `speeds\[k + 1\]` \[m/s\].
     pub speed_des_mps: f64,
     /// The last waypoint has been reached or passed.
     pub finished: bool,
@@ -174,8 +174,8 @@ pub struct LosGuidance {
 
 impl LosGuidance {
     /// A path through `waypoints` (`[north, east]`, starting at the first one; pass the start
-    /// position first if the boat should begin there). `speeds[i]` is the speed for the leg that
-    /// ends at waypoint `i`, so `speeds[0]` is not used.
+    /// position first if the boat should begin there). `speeds\[i\]` is the speed for the leg that
+    /// ends at waypoint `i`, so `speeds\[0\]` is not used.
     ///
     /// ## Errors
     /// [`LosNewError`] for fewer than two waypoints, a speed count that differs from the waypoint
@@ -237,7 +237,7 @@ impl LosGuidance {
         self.leg
     }
 
-    /// The cross-track integral `int e dt` [m s].
+    /// The cross-track integral `int e dt` \[m s\].
     pub fn cross_track_integral_m_s(&self) -> f64 {
         self.e_int_m_s
     }
@@ -261,7 +261,7 @@ impl LosGuidance {
         cos_angle < self.params.pass_angle_rad.cos()
     }
 
-    /// Updates the leg and the integral for the boat at `pos = [north, east]` and returns the
+    /// Updates the leg and the integral for the boat at `pos = \[north, east\]` and returns the
     /// references. `dt_s` is the time since the previous update (for the integral).
     ///
     /// After the last waypoint the boat keeps following the last leg's line extended beyond its

@@ -34,19 +34,19 @@ pub const HULL_POLYGON_BODY_M: [[f64; 2]; 5] = [
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct WindParams {
-    /// Air density [kg/m^3].
+    /// Air density \[kg/m^3\].
     pub rho_air_kgpm3: f64,
-    /// Frontal projected area `A_F = 3.5 B` [m^2] (3.5 m assumed height).
+    /// Frontal projected area `A_F = 3.5 B` \[m^2\] (3.5 m assumed height).
     pub area_frontal_m2: f64,
-    /// Lateral projected area `A_L = 0.45 * 3.5 L` [m^2] (the cabin covers about half the length).
+    /// Lateral projected area `A_L = 0.45 * 3.5 L` \[m^2\] (the cabin covers about half the length).
     pub area_lateral_m2: f64,
-    /// Longitudinal drag coefficient `CD_l_AF` for head-on relative wind (`gamma = 0`) [-].
+    /// Longitudinal drag coefficient `CD_l_AF` for head-on relative wind (`gamma = 0`) \[-\].
     pub cd_l_af_0: f64,
-    /// Longitudinal drag coefficient `CD_l_AF` for wind from astern (`gamma = pi`) [-].
+    /// Longitudinal drag coefficient `CD_l_AF` for wind from astern (`gamma = pi`) \[-\].
     pub cd_l_af_pi: f64,
-    /// Transverse drag coefficient `CD_t` [-].
+    /// Transverse drag coefficient `CD_t` \[-\].
     pub cd_t: f64,
-    /// Cross-force parameter `delta` [-].
+    /// Cross-force parameter `delta` \[-\].
     pub delta_cross: f64,
     /// Longitudinal position `s_L` of the lateral area's centroid \[m\] (negative: aft of midship).
     pub s_l_m: f64,
@@ -81,29 +81,29 @@ impl Default for WindParams {
 pub struct VesselParams {
     /// Rigid-body mass `m` \[kg\] (also `M[0][0]` and `M[1][1]`: no added mass).
     pub mass_kg: f64,
-    /// Yaw moment of inertia `I_z` [kg m^2].
+    /// Yaw moment of inertia `I_z` \[kg m^2\].
     pub inertia_z_kgm2: f64,
-    /// Linear surge damping `X_u` [N s/m].
+    /// Linear surge damping `X_u` \[N s/m\].
     pub surge_damping_linear: f64,
-    /// Quadratic surge damping `X_|u|u` [N s^2/m^2].
+    /// Quadratic surge damping `X_|u|u` \[N s^2/m^2\].
     pub surge_damping_quadratic: f64,
-    /// Linear sway damping `Y_v` [N s/m].
+    /// Linear sway damping `Y_v` \[N s/m\].
     pub sway_damping_linear: f64,
-    /// Quadratic sway damping `Y_|v|v` [N s^2/m^2].
+    /// Quadratic sway damping `Y_|v|v` \[N s^2/m^2\].
     pub sway_damping_quadratic: f64,
-    /// Linear yaw damping `N_r` [N m s/rad].
+    /// Linear yaw damping `N_r` \[N m s/rad\].
     pub yaw_damping_linear: f64,
-    /// Cubic yaw damping `N_rrr` [N m s^3/rad^3].
+    /// Cubic yaw damping `N_rrr` \[N m s^3/rad^3\].
     pub yaw_damping_cubic: f64,
     /// Most negative (astern) surge force \[N\].
     pub tau_surge_min_n: f64,
     /// Largest surge force \[N\].
     pub tau_surge_max_n: f64,
-    /// Largest yaw moment magnitude, symmetric (645 N rudder force at 4 m) [N m].
+    /// Largest yaw moment magnitude, symmetric (645 N rudder force at 4 m) \[N m\].
     pub tau_yaw_max_nm: f64,
-    /// Yaw-rate bound used by guidance and the NMPC; the dynamics do not enforce it [rad/s].
+    /// Yaw-rate bound used by guidance and the NMPC; the dynamics do not enforce it \[rad/s\].
     pub yaw_rate_max_radps: f64,
-    /// Speed bound used by guidance and the NMPC; the dynamics do not enforce it [m/s].
+    /// Speed bound used by guidance and the NMPC; the dynamics do not enforce it \[m/s\].
     pub speed_max_mps: f64,
     /// Length overall \[m\].
     pub length_m: f64,

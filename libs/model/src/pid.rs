@@ -40,23 +40,23 @@ use crate::params::VesselParams;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FlshGains {
-    /// Surge proportional gain `K_p,u` [1/s] (default 3.0).
+    /// Surge proportional gain `K_p,u` \[1/s\] (default 3.0).
     pub kp_u: f64,
-    /// Surge integral gain `K_i,u` [1/s^2] (default 0.1).
+    /// Surge integral gain `K_i,u` \[1/s^2\] (default 0.1).
     pub ki_u: f64,
-    /// Heading proportional gain `K_p,psi` [1/s^2] (default 3.0).
+    /// Heading proportional gain `K_p,psi` \[1/s^2\] (default 3.0).
     pub kp_psi: f64,
-    /// Heading derivative gain `K_d,psi` [1/s] (default 1.75).
+    /// Heading derivative gain `K_d,psi` \[1/s\] (default 1.75).
     pub kd_psi: f64,
-    /// Heading integral gain `K_i,psi` [1/s^3] (default 0.003).
+    /// Heading integral gain `K_i,psi` \[1/s^3\] (default 0.003).
     pub ki_psi: f64,
-    /// Speed integrator runs only while `|e_u|` is at most this [m/s] (default 1.0).
+    /// Speed integrator runs only while `|e_u|` is at most this \[m/s\] (default 1.0).
     pub u_int_band_mps: f64,
     /// Heading integrator runs only while `|e_psi|` is at most this \[rad\] (default 15 deg).
     pub psi_int_band_rad: f64,
     /// Clamp of the speed integral `|int e_u|` \[m\] (default 2.0).
     pub u_int_max_m: f64,
-    /// Clamp of the heading integral `|int e_psi|` [rad s] (default 50 deg s).
+    /// Clamp of the heading integral `|int e_psi|` \[rad s\] (default 50 deg s).
     pub psi_int_max_rad_s: f64,
 }
 
@@ -123,7 +123,7 @@ impl FlshController {
         &self.gains
     }
 
-    /// The integrator states `(int e_u [m], int e_psi [rad s])`.
+    /// The integrator states `(int e_u \[m\], int e_psi \[rad s\])`.
     pub fn integrators(&self) -> (f64, f64) {
         (self.u_int_m, self.psi_int_rad_s)
     }

@@ -11,7 +11,7 @@ use fairway_model::los::{LosGuidance, LosNewError, LosParams};
 use fairway_model::pid::FlshGains;
 use fairway_types::VesselStateSample;
 
-/// Distance of the synthetic waypoint for a ship that only holds its heading [m].
+/// Distance of the synthetic waypoint for a ship that only holds its heading \[m\].
 const HOLD_COURSE_DISTANCE_M: f64 = 1.0e6;
 
 /// LOS parameters of `[los]`.

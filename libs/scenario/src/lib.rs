@@ -75,7 +75,7 @@ pub struct Scenario {
     /// Free text.
     #[serde(default)]
     pub description: String,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration_s: f64,
     /// Clock mode and rates.
     #[serde(default)]
@@ -153,7 +153,7 @@ pub struct ClockConfig {
     pub mode: ClockMode,
     /// Realtime only: simulated seconds per wall second (1 = wall clock).
     pub time_scale: f64,
-    /// Plant integration and publication rate [Hz] (default 50).
+    /// Plant integration and publication rate \[Hz\] (default 50).
     pub plant_rate_hz: f64,
     /// Lockstep: wall seconds the plant waits for a silent participant before failing the run.
     pub stall_timeout_s: f64,
@@ -212,7 +212,7 @@ impl ControllerName {
 pub struct ControllerConfig {
     /// Controller in charge.
     pub kind: ControllerName,
-    /// Baseline controller rate [Hz] (default 10).
+    /// Baseline controller rate \[Hz\] (default 10).
     pub rate_hz: f64,
     /// Gains of the feedback-linearising PID.
     pub pid: PidGains,
@@ -237,15 +237,15 @@ impl Default for ControllerConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct PidGains {
-    /// Surge proportional gain [1/s].
+    /// Surge proportional gain \[1/s\].
     pub kp_surge: f64,
-    /// Surge integral gain [1/s^2].
+    /// Surge integral gain \[1/s^2\].
     pub ki_surge: f64,
-    /// Heading proportional gain [1/s^2].
+    /// Heading proportional gain \[1/s^2\].
     pub kp_heading: f64,
-    /// Heading derivative gain [1/s].
+    /// Heading derivative gain \[1/s\].
     pub kd_heading: f64,
-    /// Heading integral gain [1/s^3].
+    /// Heading integral gain \[1/s^3\].
     pub ki_heading: f64,
 }
 
@@ -265,13 +265,13 @@ impl Default for PidGains {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct LosConfig {
-    /// Lookahead distance Delta [m] (K_p = 1/Delta). Default 66.7; the head-on file uses 41.7.
+    /// Lookahead distance Delta \[m\] (K_p = 1/Delta). Default 66.7; the head-on file uses 41.7.
     pub lookahead_m: f64,
-    /// Integral gain K_i [1/(m s)] (default 0).
+    /// Integral gain K_i \[1/(m s)\] (default 0).
     pub integral_gain: f64,
-    /// Waypoint acceptance radius R_a [m] (default 15).
+    /// Waypoint acceptance radius R_a \[m\] (default 15).
     pub acceptance_radius_m: f64,
-    /// Pass-angle test [deg] (default 80): a waypoint counts as passed beyond it.
+    /// Pass-angle test \[deg\] (default 80): a waypoint counts as passed beyond it.
     pub pass_angle_deg: f64,
 }
 
@@ -290,35 +290,35 @@ impl Default for LosConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GuidanceConfig {
-    /// Guidance rate [Hz] (default 10).
+    /// Guidance rate \[Hz\] (default 10).
     pub rate_hz: f64,
     /// Repulsive coefficient eta (paper: 1).
     pub eta: f64,
-    /// Range of the fields d_safe [m] (paper: the radar range, 2000).
+    /// Range of the fields d_safe \[m\] (paper: the radar range, 2000).
     pub d_safe_m: f64,
-    /// Collision-avoidance radius r_safety [m] (not given by the paper; default 600).
+    /// Collision-avoidance radius r_safety \[m\] (not given by the paper; default 600).
     pub r_safety_m: f64,
-    /// Starboard tilt gamma [deg] (paper: 45).
+    /// Starboard tilt gamma \[deg\] (paper: 45).
     pub gamma_deg: f64,
     /// Speed near a target as a fraction of the speed plan (paper: 0.5).
     pub u_safety_fraction: f64,
-    /// Anti-grounding radius r_grounding [m] (not given by the paper; default 150).
+    /// Anti-grounding radius r_grounding \[m\] (not given by the paper; default 150).
     pub r_grounding_m: f64,
-    /// Speed near hazards u_grounding [m/s] (not given by the paper; default 3).
+    /// Speed near hazards u_grounding \[m/s\] (not given by the paper; default 3).
     pub u_grounding_mps: f64,
     /// COLREG roles (beyond the paper; `false` = the paper's literal behaviour).
     pub colregs: bool,
-    /// Give-way targets act from this range [m] (default 900).
+    /// Give-way targets act from this range \[m\] (default 900).
     pub give_way_range_m: f64,
-    /// Stand-on targets act only within this range [m] (default 350) ...
+    /// Stand-on targets act only within this range \[m\] (default 350) ...
     pub stand_on_act_range_m: f64,
-    /// ... and on a predicted CPA below this [m] (default 100).
+    /// ... and on a predicted CPA below this \[m\] (default 100).
     pub min_cpa_m: f64,
-    /// Targets are classified within this range [m] (default 1500).
+    /// Targets are classified within this range \[m\] (default 1500).
     pub colreg_range_m: f64,
     /// Constant-velocity target prediction (beyond the paper; `false` = present positions).
     pub predict_targets: bool,
-    /// Horizon of the predictions [s] (default 30, the NMPC's).
+    /// Horizon of the predictions \[s\] (default 30, the NMPC's).
     pub prediction_horizon_s: f64,
 }
 
@@ -348,14 +348,14 @@ impl Default for GuidanceConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StartState {
-    /// North [m].
+    /// North \[m\].
     pub north_m: f64,
-    /// East [m].
+    /// East \[m\].
     pub east_m: f64,
-    /// Heading [deg]; default: towards the first waypoint.
+    /// Heading \[deg\]; default: towards the first waypoint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_deg: Option<f64>,
-    /// Initial surge speed [m/s]; default: the first leg's speed.
+    /// Initial surge speed \[m/s\]; default: the first leg's speed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surge_mps: Option<f64>,
 }
@@ -364,11 +364,11 @@ pub struct StartState {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
-    /// North [m].
+    /// North \[m\].
     pub north_m: f64,
-    /// East [m].
+    /// East \[m\].
     pub east_m: f64,
-    /// Leg speed [m/s]; default: the ship's `speed_mps`.
+    /// Leg speed \[m/s\]; default: the ship's `speed_mps`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_mps: Option<f64>,
 }
@@ -381,16 +381,16 @@ pub struct OwnShipConfig {
     pub start: StartState,
     /// Waypoints after the start (at least one).
     pub waypoints: Vec<Waypoint>,
-    /// Speed plan u_sp [m/s] for legs without their own speed.
+    /// Speed plan u_sp \[m/s\] for legs without their own speed.
     pub speed_mps: f64,
 }
 
-/// `[[targets]]`: a ship that follows its own waypoints with LOS + PID and never manoeuvres
+/// `[\[targets\]]`: a ship that follows its own waypoints with LOS + PID and never manoeuvres
 /// for the own ship.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TargetConfig {
-    /// Unique id (shown as "TS <id>").
+    /// Unique id (shown as "TS id" in the plots).
     pub id: u32,
     /// Start state; default: at the first waypoint, heading to the second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -398,9 +398,9 @@ pub struct TargetConfig {
     /// Waypoints; with none, the target holds its start heading.
     #[serde(default)]
     pub waypoints: Vec<Waypoint>,
-    /// Speed for legs without their own [m/s].
+    /// Speed for legs without their own \[m/s\].
     pub speed_mps: f64,
-    /// Length overall [m] (default 8.45: the targets are Telemetrons too).
+    /// Length overall \[m\] (default 8.45: the targets are Telemetrons too).
     #[serde(default = "default_length")]
     pub length_m: f64,
 }
@@ -441,9 +441,9 @@ impl Default for DisturbanceConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FlowConfig {
-    /// Mean speed [m/s].
+    /// Mean speed \[m/s\].
     pub speed_mps: f64,
-    /// Direction it blows / flows towards [deg].
+    /// Direction it blows / flows towards \[deg\].
     pub direction_deg: f64,
     /// Optional Gauss-Markov variation around the mean (colav-simulator's model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -454,17 +454,17 @@ pub struct FlowConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaussMarkovConfig {
-    /// Mean-reversion rate of the speed [1/s].
+    /// Mean-reversion rate of the speed \[1/s\].
     pub speed_mu: f64,
-    /// Speed noise [m/s per step].
+    /// Speed noise \[m/s per step\].
     pub speed_sigma: f64,
-    /// Mean-reversion rate of the direction [1/s].
+    /// Mean-reversion rate of the direction \[1/s\].
     pub direction_mu: f64,
-    /// Direction noise [rad per step].
+    /// Direction noise \[rad per step\].
     pub direction_sigma: f64,
-    /// Lower speed clamp [m/s].
+    /// Lower speed clamp \[m/s\].
     pub speed_min_mps: f64,
-    /// Upper speed clamp [m/s].
+    /// Upper speed clamp \[m/s\].
     pub speed_max_mps: f64,
 }
 
@@ -485,11 +485,11 @@ impl Default for GaussMarkovConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WavesConfig {
-    /// Significant wave height Hs [m].
+    /// Significant wave height Hs \[m\].
     pub significant_height_m: f64,
-    /// Peak period Tp [s].
+    /// Peak period Tp \[s\].
     pub peak_period_s: f64,
-    /// Direction the waves travel towards [deg].
+    /// Direction the waves travel towards \[deg\].
     pub direction_deg: f64,
     /// Number of spectral components (default 20).
     #[serde(default = "default_components")]
@@ -513,13 +513,13 @@ fn default_gamma() -> f64 {
 pub struct SensorConfig {
     /// Noise seed.
     pub seed: u64,
-    /// Position noise per axis [m, 1 sigma].
+    /// Position noise per axis \[m, 1 sigma\].
     pub position_std_m: f64,
-    /// Heading noise [deg].
+    /// Heading noise \[deg\].
     pub heading_std_deg: f64,
-    /// Surge and sway noise [m/s].
+    /// Surge and sway noise \[m/s\].
     pub velocity_std_mps: f64,
-    /// Yaw-rate noise [deg/s].
+    /// Yaw-rate noise \[deg/s\].
     pub yaw_rate_std_degps: f64,
 }
 
@@ -547,13 +547,13 @@ pub struct ChartConfig {
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct EvaluationConfig {
-    /// Centre distance that counts as a collision [m] (default 30, the line for craft this size).
+    /// Centre distance that counts as a collision \[m\] (default 30, the line for craft this size).
     pub collision_m: f64,
-    /// Near miss [m] (default 50).
+    /// Near miss \[m\] (default 50).
     pub near_miss_m: f64,
-    /// Minimum acceptable CPA [m] (default 100).
+    /// Minimum acceptable CPA \[m\] (default 100).
     pub min_cpa_m: f64,
-    /// Goal radius around the last waypoint [m] (default 7 L = 59.15).
+    /// Goal radius around the last waypoint \[m\] (default 7 L = 59.15).
     pub goal_radius_m: f64,
 }
 
@@ -642,7 +642,7 @@ impl Scenario {
         toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
     }
 
-    /// Plant step [s].
+    /// Plant step \[s\].
     pub fn plant_dt_s(&self) -> f64 {
         1.0 / self.clock.plant_rate_hz
     }

@@ -28,11 +28,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObserverConfig {
-    /// Surge gain Gamma_1 [1/s] (default 1.0): the surge estimate error decays as `e^(-Gamma t)`.
+    /// Surge gain Gamma_1 \[1/s\] (default 1.0): the surge estimate error decays as `e^(-Gamma t)`.
     pub gamma_surge_per_s: f64,
-    /// Sway gain Gamma_2 [1/s] (default 1.0).
+    /// Sway gain Gamma_2 \[1/s\] (default 1.0).
     pub gamma_sway_per_s: f64,
-    /// Yaw gain Gamma_3 [1/s] (default 1.0).
+    /// Yaw gain Gamma_3 \[1/s\] (default 1.0).
     pub gamma_yaw_per_s: f64,
     /// Update (and publication) rate \[Hz\]; absent (the default): every plant tick. At most the
     /// plant rate; a lower rate averages the applied forces of the plant steps in between.
@@ -43,7 +43,7 @@ pub struct ObserverConfig {
     pub max_abs_surge_n: f64,
     /// Largest plausible |sway estimate| \[N\] (default 50 000).
     pub max_abs_sway_n: f64,
-    /// Largest plausible |yaw estimate| [N m] (default 50 000, about 20x the largest rudder
+    /// Largest plausible |yaw estimate| \[N m\] (default 50 000, about 20x the largest rudder
     /// moment).
     pub max_abs_yaw_nm: f64,
     /// Time after a (re)start or reset before the estimate is reported healthy \[s\]; absent (the
@@ -92,7 +92,7 @@ fn check(key: &str, x: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), Inv
 }
 
 impl ObserverConfig {
-    /// `[Gamma_1, Gamma_2, Gamma_3]` [1/s].
+    /// `[Gamma_1, Gamma_2, Gamma_3]` \[1/s\].
     pub fn gains_per_s(&self) -> [f64; 3] {
         [
             self.gamma_surge_per_s,
@@ -128,7 +128,7 @@ impl ObserverConfig {
     ///
     /// # Errors
     /// [`InvalidValue`] for the first key out of range: gains in (0, 100] /s, `rate_hz` in
-    /// (0, 1000], bounds in (0, 1e7], `settle_time_s` in [0, 3600].
+    /// (0, 1000], bounds in (0, 1e7], `settle_time_s` in \[0, 3600\].
     pub fn validate(&self) -> Result<(), InvalidValue> {
         for (key, g) in [
             ("gamma_surge_per_s", self.gamma_surge_per_s),

@@ -128,7 +128,7 @@ pub fn config_for_prefix(prefix: &str) -> Result<Config, BusError> {
 /// Time stamps a publisher puts into a header (the rest it fills itself).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stamp {
-    /// Simulated time the sample refers to [ns].
+    /// Simulated time the sample refers to \[ns\].
     pub sim_time_ns: u64,
     /// Clock tick the sample belongs to.
     pub tick: u64,

@@ -33,7 +33,7 @@ pub enum LockstepError {
         tick: u64,
         /// Roles that did not answer.
         missing: Vec<ProcessRole>,
-        /// Wall time waited [s].
+        /// Wall time waited \[s\].
         waited_s: f64,
     },
     /// The process was asked to stop while waiting.

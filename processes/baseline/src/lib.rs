@@ -60,7 +60,7 @@ impl Baseline {
         sim_time_ns >= self.next_due_ns
     }
 
-    /// Advances the rate grid and returns the time since the previous step [s].
+    /// Advances the rate grid and returns the time since the previous step \[s\].
     fn tick(&mut self, sim_time_ns: u64) -> f64 {
         let dt_s = self
             .last_ns

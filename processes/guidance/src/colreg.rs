@@ -41,7 +41,7 @@ impl Situation {
     }
 }
 
-/// Angle limits of the classifier [rad].
+/// Angle limits of the classifier \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ClassifierLimits {
     /// Head-on when both relative bearings are within this of the bow (DNV: 5 to 13 deg).
@@ -62,19 +62,19 @@ impl Default for ClassifierLimits {
     }
 }
 
-/// A ship for classification: position (N, E) [m], course [rad], speed over ground [m/s].
+/// A ship for classification: position (N, E) \[m\], course \[rad\], speed over ground \[m/s\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kinematics {
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 2],
-    /// Course over ground [rad].
+    /// Course over ground \[rad\].
     pub course_rad: f64,
-    /// Speed over ground [m/s].
+    /// Speed over ground \[m/s\].
     pub speed_mps: f64,
 }
 
 impl Kinematics {
-    /// Velocity (N, E) [m/s].
+    /// Velocity (N, E) \[m/s\].
     pub fn velocity(&self) -> [f64; 2] {
         [
             self.speed_mps * self.course_rad.cos(),
@@ -123,7 +123,7 @@ pub fn classify(own: &Kinematics, target: &Kinematics, lim: &ClassifierLimits) -
 pub struct Encounter {
     /// The situation, fixed at detection.
     pub situation: Situation,
-    /// When it was latched [s].
+    /// When it was latched \[s\].
     pub since_s: f64,
 }
 

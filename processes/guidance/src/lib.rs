@@ -9,7 +9,7 @@
 //!   w = 1 - d_min / r_safety, and u_des from u_sp towards u_safety = u_sp / 2; within
 //!   `r_grounding` of a hazard the same without the tilt, towards u_grounding;
 //! - angles are blended on the circle: psi_des = psi_LOS + w wrap(target - psi_LOS);
-//! - `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, clamped to [0, 1]
+//! - `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, clamped to \[0, 1\]
 //!   (with eta = 1 and metres, |F| is ~1e-6 at 100 m and useless as a raw weight).
 //!
 //! Beyond the paper, each with an off switch ([`GuidanceParams::colregs`],
@@ -35,31 +35,31 @@ use serde::{Deserialize, Serialize};
 pub struct GuidanceParams {
     /// Repulsive coefficient eta (paper: 1).
     pub eta: f64,
-    /// Range of the repulsive fields d_safe [m] (paper: the radar range, 2000 m).
+    /// Range of the repulsive fields d_safe \[m\] (paper: the radar range, 2000 m).
     pub d_safe_m: f64,
-    /// Collision-avoidance radius r_safety [m].
+    /// Collision-avoidance radius r_safety \[m\].
     pub r_safety_m: f64,
-    /// Starboard tilt gamma [rad] (paper: pi/4).
+    /// Starboard tilt gamma \[rad\] (paper: pi/4).
     pub gamma_rad: f64,
     /// Speed near a target, as a fraction of u_sp (paper: 1/2).
     pub u_safety_fraction: f64,
-    /// Anti-grounding radius r_grounding [m].
+    /// Anti-grounding radius r_grounding \[m\].
     pub r_grounding_m: f64,
-    /// Speed near hazards u_grounding [m/s].
+    /// Speed near hazards u_grounding \[m/s\].
     pub u_grounding_mps: f64,
     /// COLREG roles on.
     pub colregs: bool,
-    /// A give-way target acts from this range [m] (>= r_safety).
+    /// A give-way target acts from this range \[m\] (>= r_safety).
     pub give_way_range_m: f64,
-    /// A stand-on target acts only within this range ... [m].
+    /// A stand-on target acts only within this range ... \[m\].
     pub stand_on_act_range_m: f64,
-    /// ... and only when its predicted CPA is below this [m].
+    /// ... and only when its predicted CPA is below this \[m\].
     pub min_cpa_m: f64,
-    /// Targets are classified within this range [m].
+    /// Targets are classified within this range \[m\].
     pub colreg_range_m: f64,
     /// Use constant-velocity predictions of the tracks.
     pub predict_targets: bool,
-    /// Horizon of those predictions [s] (the NMPC's 30 s).
+    /// Horizon of those predictions \[s\] (the NMPC's 30 s).
     pub prediction_horizon_s: f64,
 }
 
@@ -84,23 +84,23 @@ impl Default for GuidanceParams {
     }
 }
 
-/// A tracked ship: position (N, E) [m] and velocity over ground (N, E) [m/s].
+/// A tracked ship: position (N, E) \[m\] and velocity over ground (N, E) \[m/s\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Track {
     /// Track id.
     pub id: u32,
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 2],
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub velocity: [f64; 2],
 }
 
 /// The own ship as guidance sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OwnShip {
-    /// Position [m].
+    /// Position \[m\].
     pub position: [f64; 2],
-    /// Velocity over ground [m/s].
+    /// Velocity over ground \[m/s\].
     pub velocity: [f64; 2],
 }
 
@@ -119,13 +119,13 @@ pub enum Mode {
 /// One step's reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GuidanceOutput {
-    /// Desired heading [rad].
+    /// Desired heading \[rad\].
     pub heading_des_rad: f64,
-    /// Desired surge [m/s].
+    /// Desired surge \[m/s\].
     pub surge_des_mps: f64,
-    /// Normalised field magnitude in [0, 1].
+    /// Normalised field magnitude in \[0, 1\].
     pub weight_mu: f64,
-    /// Distance to the closest active obstacle [m] (infinite without one).
+    /// Distance to the closest active obstacle \[m\] (infinite without one).
     pub d_min_m: f64,
     /// Mode in charge.
     pub mode: Mode,

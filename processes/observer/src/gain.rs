@@ -57,7 +57,7 @@ pub enum GainMatrixError {
 /// `T`, `sigma` and `M^-1` of one mass matrix and set of gains.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainMatrix {
-    /// `T` [kg/s, kg m/s, kg m^2/s per axis].
+    /// `T` \[kg/s, kg m/s, kg m^2/s per axis\].
     pub t: Mat3,
     /// The coupling factor `sigma` (1 for a diagonal `M`).
     pub sigma: f64,
@@ -103,7 +103,7 @@ pub fn diag(d: [f64; 3]) -> Mat3 {
 }
 
 impl GainMatrix {
-    /// `T` and `sigma` of the mass matrix `mass` for the gains `[Gamma_1, Gamma_2, Gamma_3]` [1/s].
+    /// `T` and `sigma` of the mass matrix `mass` for the gains `[Gamma_1, Gamma_2, Gamma_3]` \[1/s\].
     ///
     /// # Errors
     /// [`GainMatrixError`] when `M` is singular, couples surge to sway or yaw (relative size

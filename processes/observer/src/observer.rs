@@ -107,7 +107,7 @@ pub enum ObserverBuildError {
     Unstable {
         /// Axis (0 surge, 1 sway, 2 yaw).
         axis: usize,
-        /// Its gain [1/s].
+        /// Its gain \[1/s\].
         gain_per_s: f64,
         /// The coupling factor.
         sigma: f64,
@@ -221,7 +221,7 @@ struct Anchor {
     nu: [f64; 3],
     /// `n(nu)` there.
     n: [f64; 3],
-    /// Force impulse since then [N s, N s, N m s].
+    /// Force impulse since then \[N s, N s, N m s\].
     impulse: [f64; 3],
     /// False once a force of the interval was unusable.
     impulse_valid: bool,
@@ -282,7 +282,7 @@ impl DisturbanceObserverBuilder {
         }
     }
 
-    /// `[Gamma_1, Gamma_2, Gamma_3]` [1/s].
+    /// `[Gamma_1, Gamma_2, Gamma_3]` \[1/s\].
     pub fn gains_per_s(mut self, gains: [f64; 3]) -> Self {
         self.gains_per_s = gains;
         self
@@ -416,7 +416,7 @@ impl DisturbanceObserver {
         &self.gain
     }
 
-    /// The error decay rates `Gamma_i sigma` [1/s] (time constants are their inverses).
+    /// The error decay rates `Gamma_i sigma` \[1/s\] (time constants are their inverses).
     pub fn error_rates_per_s(&self) -> [f64; 3] {
         self.error_rates_per_s
     }
@@ -505,8 +505,8 @@ impl DisturbanceObserver {
 
     /// Feeds the sample of one plant tick and returns the estimate at `t_ns`.
     ///
-    /// `t_ns` is the tick's simulated time, `nu = [u, v, r]` the measured body velocity there
-    /// [m/s, m/s, rad/s], `tau_applied` the force the plant held over the step that ended at
+    /// `t_ns` is the tick's simulated time, `nu = \[u, v, r\]` the measured body velocity there
+    /// \[m/s, m/s, rad/s\], `tau_applied` the force the plant held over the step that ended at
     /// `t_ns` `[N, N, N m]` (ignored on the very first call). Pass NaN for a missing part: it is
     /// counted and skipped like a malformed one. Time going backwards restarts the observer (a
     /// restarted plant).

@@ -31,7 +31,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-/// A command older than this is dropped (zero force) [s].
+/// A command older than this is dropped (zero force) \[s\].
 pub const COMMAND_TIMEOUT_S: f64 = 2.0;
 
 /// Building the plant failed.
@@ -55,7 +55,7 @@ pub enum PlantBuildError {
 pub struct TargetSim {
     /// Scenario id.
     pub id: u32,
-    /// Length overall [m].
+    /// Length overall \[m\].
     pub length_m: f64,
     /// True state.
     pub state: VesselState,
@@ -183,7 +183,7 @@ impl PlantSim {
         self.tick
     }
 
-    /// Simulated time of the current tick [ns].
+    /// Simulated time of the current tick \[ns\].
     pub fn sim_time_ns(&self) -> u64 {
         (self.tick as f64 * self.dt_s * 1e9).round() as u64
     }

@@ -20,11 +20,11 @@ pub fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
 /// `nmpc.solve_ms`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SolveMs {
-    /// Median solve time [ms].
+    /// Median solve time \[ms\].
     pub p50: f64,
-    /// 99th percentile [ms].
+    /// 99th percentile \[ms\].
     pub p99: f64,
-    /// Maximum [ms].
+    /// Maximum \[ms\].
     pub max: f64,
 }
 

@@ -65,7 +65,7 @@ pub struct LogHeader {
     pub seq: u64,
     /// Tick.
     pub tick: u64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub sim_time_s: f64,
     /// Publisher role name.
     pub publisher: &'static str,
@@ -111,7 +111,7 @@ pub struct PendingMessage {
     pub publisher_role: u32,
     /// Publisher sequence number.
     pub seq: u64,
-    /// Simulated time [ns].
+    /// Simulated time \[ns\].
     pub sim_time_ns: u64,
     /// Encoded JSON.
     pub json: Vec<u8>,

@@ -105,7 +105,7 @@ pub fn text_available() -> bool {
 ///
 /// East is horizontal, North vertical, both at the same metres per pixel. Coordinates are relative to
 /// the own ship's start rounded to 100 m when they are large (UTM), which the axis labels state, e.g.
-/// `East - 39500 [m]`. Own ship in blue with its planned path dashed, waypoints as crosses and a
+/// `East - 39500 \[m\]`. Own ship in blue with its planned path dashed, waypoints as crosses and a
 /// heading triangle every [`HULL_MARKER_INTERVAL_S`]; targets in red/orange/..., labelled `TS <id>`;
 /// every ship's start is a circle and its end a square.
 ///

@@ -406,3 +406,62 @@ mod tests {
         assert!(fairway_transport::config_for_prefix(&a).is_ok());
     }
 }
+
+/// Liveness by heartbeat: which processes have been silent for too long. A process can be
+/// alive (no exit to see) and still hung; in lockstep the plant's stall timeout catches that,
+/// in realtime only silence does.
+#[derive(Debug, Default)]
+pub struct HeartbeatWatch {
+    last: std::collections::BTreeMap<u32, Instant>,
+    reported: std::collections::BTreeSet<u32>,
+}
+
+impl HeartbeatWatch {
+    /// Records a heartbeat of `role` at `now`.
+    pub fn beat(&mut self, role: u32, now: Instant) {
+        self.last.insert(role, now);
+        self.reported.remove(&role);
+    }
+
+    /// Roles that have beaten before but not within `timeout` of `now`, each reported once per
+    /// silence.
+    pub fn newly_silent(&mut self, now: Instant, timeout: Duration) -> Vec<ProcessRole> {
+        let silent: Vec<u32> = self
+            .last
+            .iter()
+            .filter(|(r, t)| now.duration_since(**t) > timeout && !self.reported.contains(r))
+            .map(|(r, _)| *r)
+            .collect();
+        self.reported.extend(&silent);
+        silent
+            .into_iter()
+            .filter_map(ProcessRole::from_u32)
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod watch_tests {
+    use super::*;
+
+    #[test]
+    fn silence_is_reported_once_until_the_next_beat() {
+        let t0 = Instant::now();
+        let mut w = HeartbeatWatch::default();
+        w.beat(ProcessRole::Plant as u32, t0);
+        w.beat(ProcessRole::Nmpc as u32, t0 + Duration::from_secs(4));
+        let later = t0 + Duration::from_secs(6);
+        assert_eq!(
+            w.newly_silent(later, Duration::from_secs(5)),
+            vec![ProcessRole::Plant]
+        );
+        assert!(
+            w.newly_silent(later, Duration::from_secs(5)).is_empty(),
+            "once"
+        );
+        w.beat(ProcessRole::Plant as u32, later);
+        assert!(w
+            .newly_silent(later + Duration::from_secs(1), Duration::from_secs(5))
+            .is_empty());
+    }
+}

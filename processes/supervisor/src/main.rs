@@ -3,11 +3,12 @@
 use clap::Parser;
 use fairway_scenario::{ClockMode, ControllerName, Overrides, Scenario};
 use fairway_supervisor::{
-    clean_shared_memory, execute, plan, prepare_out_dir, progress::ProgressBar, RunOutcome,
+    clean_shared_memory, execute, plan, prepare_out_dir, progress::ProgressBar, HeartbeatWatch,
+    RunOutcome,
 };
 use fairway_transport::cli::{init_logging, EXIT_BAD_INPUT, EXIT_FAILURE};
 use fairway_transport::{Bus, Sub};
-use fairway_types::{services, ClockTick, ProcessRole};
+use fairway_types::{services, ClockTick, Heartbeat, ProcessRole};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -34,6 +35,9 @@ struct Args {
     #[arg(long)]
     quiet: bool,
 }
+
+/// A process silent this long is reported (it may be hung: alive, but not working).
+const HEARTBEAT_TIMEOUT: Duration = Duration::from_secs(5);
 
 fn bad_input(msg: &str) -> ! {
     eprintln!("error: {msg}");
@@ -110,6 +114,11 @@ fn main() {
                 None
             }
         };
+        let mut health: Option<Sub<Heartbeat>> = bus.as_ref().ok().and_then(|b| {
+            b.subscriber(services::HEALTH, services::RECORDER_BUFFER)
+                .ok()
+        });
+        let mut watch = HeartbeatWatch::default();
         let mut bar = ProgressBar::new(scenario.duration_s, !args.quiet);
         let result = execute(&plan, &bin_dir, &stop, || {
             match clock.as_mut() {
@@ -121,6 +130,16 @@ fn main() {
                 }
                 None => std::thread::sleep(Duration::from_millis(100)),
             };
+            if let Some(h) = health.as_mut() {
+                let now = Instant::now();
+                let _ = h.drain(|_, beat| watch.beat(beat.role, now));
+                for role in watch.newly_silent(now, HEARTBEAT_TIMEOUT) {
+                    tracing::warn!(
+                        "{} has sent no heartbeat for {HEARTBEAT_TIMEOUT:?}",
+                        role.name()
+                    );
+                }
+            }
         });
         bar.finish();
         result

@@ -12,19 +12,19 @@ use crate::geometry::wrap_pi;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GaussMarkovParams {
-    /// Mean-reversion rate of the speed `mu_V` [1/s] (default 1e-5).
+    /// Mean-reversion rate of the speed `mu_V` \[1/s\] (default 1e-5).
     pub mu_speed_per_s: f64,
-    /// Mean-reversion rate of the direction `mu_beta` [1/s] (default 1e-5).
+    /// Mean-reversion rate of the direction `mu_beta` \[1/s\] (default 1e-5).
     pub mu_dir_per_s: f64,
-    /// Standard deviation of the speed noise `w_V` drawn each step [m/s^2] (default 0.005).
+    /// Standard deviation of the speed noise `w_V` drawn each step \[m/s^2\] (default 0.005).
     pub sigma_speed: f64,
-    /// Standard deviation of the direction noise `w_beta` drawn each step [rad/s] (default 0.005).
+    /// Standard deviation of the direction noise `w_beta` drawn each step \[rad/s\] (default 0.005).
     pub sigma_dir: f64,
-    /// Lower speed clamp [m/s] (default 0).
+    /// Lower speed clamp \[m/s\] (default 0).
     pub speed_min_mps: f64,
-    /// Upper speed clamp [m/s] (default 3).
+    /// Upper speed clamp \[m/s\] (default 3).
     pub speed_max_mps: f64,
-    /// Speed the process reverts to [m/s] (default 0, colav-simulator's `V' = -mu V + w`).
+    /// Speed the process reverts to \[m/s\] (default 0, colav-simulator's `V' = -mu V + w`).
     pub speed_mean_mps: f64,
     /// Direction the process reverts to \[rad\] (default 0, colav-simulator's form).
     pub dir_mean_rad: f64,
@@ -134,7 +134,7 @@ impl GaussMarkov {
         (self.speed_mps, self.dir_rad)
     }
 
-    /// Present speed [m/s].
+    /// Present speed \[m/s\].
     pub fn speed_mps(&self) -> f64 {
         self.speed_mps
     }

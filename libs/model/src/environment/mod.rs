@@ -37,13 +37,13 @@ use crate::error::{finite, non_negative, InvalidParam};
 use crate::geometry::rotate_ned_to_body;
 use crate::params::VesselParams;
 
-/// Current velocity in NED `[north, east]` [m/s] for a current flowing towards `dir_rad`.
+/// Current velocity in NED `[north, east]` \[m/s\] for a current flowing towards `dir_rad`.
 pub fn current_ned(speed_mps: f64, dir_rad: f64) -> [f64; 2] {
     let (s, c) = dir_rad.sin_cos();
     [speed_mps * c, speed_mps * s]
 }
 
-/// Current velocity in body axes `nu_c = R(psi)^T [V cos b, V sin b, 0]` [m/s] (irrotational, so
+/// Current velocity in body axes `nu_c = R(psi)^T \[V cos b, V sin b, 0\]` \[m/s\] (irrotational, so
 /// the third entry is 0).
 pub fn current_body(psi_rad: f64, speed_mps: f64, dir_rad: f64) -> [f64; 3] {
     let b = rotate_ned_to_body(psi_rad, current_ned(speed_mps, dir_rad));
@@ -56,13 +56,13 @@ pub fn current_body(psi_rad: f64, speed_mps: f64, dir_rad: f64) -> [f64; 3] {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EnvironmentParams {
-    /// Wind speed (the Gauss-Markov start value if `wind_gm` is set) [m/s].
+    /// Wind speed (the Gauss-Markov start value if `wind_gm` is set) \[m/s\].
     pub wind_speed_mps: f64,
     /// Direction the wind blows towards, NED \[rad\].
     pub wind_dir_rad: f64,
     /// Stochastic variation of the wind, if any.
     pub wind_gm: Option<GaussMarkovParams>,
-    /// Current speed (the Gauss-Markov start value if `current_gm` is set) [m/s].
+    /// Current speed (the Gauss-Markov start value if `current_gm` is set) \[m/s\].
     pub current_speed_mps: f64,
     /// Direction the water flows towards, NED \[rad\].
     pub current_dir_rad: f64,
@@ -102,17 +102,17 @@ impl EnvironmentParams {
 /// The environment at one step, in the frames the plant needs.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct EnvSample {
-    /// Wind force and moment, body axes [N, N, N m].
+    /// Wind force and moment, body axes \[N, N, N m\].
     pub wind_body: [f64; 3],
-    /// Wave force and moment (first order plus drift), body axes [N, N, N m].
+    /// Wave force and moment (first order plus drift), body axes \[N, N, N m\].
     pub wave_body: [f64; 3],
-    /// Current velocity `[north, east]` [m/s], for [`crate::dynamics::state_derivative`].
+    /// Current velocity `[north, east]` \[m/s\], for [`crate::dynamics::state_derivative`].
     pub current_ned_mps: [f64; 2],
-    /// Wind speed [m/s].
+    /// Wind speed \[m/s\].
     pub wind_speed_mps: f64,
     /// Direction the wind blows towards, NED \[rad\].
     pub wind_dir_rad: f64,
-    /// Current speed [m/s].
+    /// Current speed \[m/s\].
     pub current_speed_mps: f64,
     /// Direction the water flows towards, NED \[rad\].
     pub current_dir_rad: f64,

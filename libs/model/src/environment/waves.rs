@@ -70,7 +70,7 @@ pub struct WaveParams {
     pub hs_m: f64,
     /// Peak period `Tp` \[s\] (default 4.0, a fetch-limited sea for Hs 0.5 m).
     pub tp_s: f64,
-    /// JONSWAP peak enhancement `gamma` [-] (default 3.3; 1 gives Pierson-Moskowitz).
+    /// JONSWAP peak enhancement `gamma` \[-\] (default 3.3; 1 gives Pierson-Moskowitz).
     pub gamma: f64,
     /// Number of sinusoidal components `N` (default 20).
     pub n_components: usize,
@@ -89,9 +89,9 @@ pub struct WaveParams {
     /// Drift coefficient `C_drift` (default 1: the part of the wave above the keel fully
     /// reflected, an upper bound).
     pub drift_coefficient: f64,
-    /// Water density [kg/m^3] (default 1025).
+    /// Water density \[kg/m^3\] (default 1025).
     pub rho_water_kgpm3: f64,
-    /// Gravity [m/s^2] (default 9.81).
+    /// Gravity \[m/s^2\] (default 9.81).
     pub g_mps2: f64,
 }
 
@@ -155,12 +155,12 @@ impl WaveParams {
         positive("WaveParams.g_mps2", self.g_mps2)
     }
 
-    /// Peak frequency `w_p = 2 pi / Tp` [rad/s].
+    /// Peak frequency `w_p = 2 pi / Tp` \[rad/s\].
     pub fn omega_peak_radps(&self) -> f64 {
         TAU / self.tp_s
     }
 
-    /// Zeroth spectral moment `m0 = Hs^2/16` [m^2].
+    /// Zeroth spectral moment `m0 = Hs^2/16` \[m^2\].
     pub fn m0_m2(&self) -> f64 {
         self.hs_m * self.hs_m / 16.0
     }
@@ -196,9 +196,9 @@ impl WaveHull {
 pub struct WaveComponent {
     /// Amplitude `a` \[m\]; its variance is `a^2/2`.
     pub amplitude_m: f64,
-    /// Frequency `w` in the earth frame [rad/s].
+    /// Frequency `w` in the earth frame \[rad/s\].
     pub omega_radps: f64,
-    /// Deep-water wave number `k = w^2/g` [rad/m].
+    /// Deep-water wave number `k = w^2/g` \[rad/m\].
     pub wavenumber_radpm: f64,
     /// Direction of travel (towards), NED \[rad\].
     pub dir_rad: f64,
@@ -207,7 +207,7 @@ pub struct WaveComponent {
 }
 
 impl WaveComponent {
-    /// Encounter frequency `w_e = w - k (V . e_beta)` seen by a vessel with this state [rad/s].
+    /// Encounter frequency `w_e = w - k (V . e_beta)` seen by a vessel with this state \[rad/s\].
     pub fn encounter_frequency_radps(&self, state: &VesselState) -> f64 {
         let chi = self.dir_rad - state.heading_rad;
         let along = state.surge_mps * chi.cos() + state.sway_mps * chi.sin();
@@ -345,7 +345,7 @@ impl WaveModel {
         &self.components
     }
 
-    /// Sum of the component variances `sum a_i^2 / 2` [m^2] (close to `Hs^2/16`).
+    /// Sum of the component variances `sum a_i^2 / 2` \[m^2\] (close to `Hs^2/16`).
     pub fn variance_m2(&self) -> f64 {
         self.components
             .iter()

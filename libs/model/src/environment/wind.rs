@@ -8,7 +8,7 @@ use std::f64::consts::FRAC_PI_2;
 /// Wind force and moment on the hull in body axes `[X_n, Y_n, N_nm]`.
 ///
 /// `wind_dir_rad` is the NED direction the wind blows TOWARDS (so `pi/2` pushes the boat East),
-/// as vessel.md's `nu_w = R(psi)^T [V cos b, V sin b, 0]` implies; it is not the meteorological
+/// as vessel.md's `nu_w = R(psi)^T \[V cos b, V sin b, 0\]` implies; it is not the meteorological
 /// "from" direction. The relative wind is taken against the velocity over ground `nu`.
 ///
 /// The formula is applied literally over the whole `gamma` range `[-pi, pi]`, as colav-simulator

@@ -14,13 +14,13 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-/// Plant step [s] (50 Hz, the scenarios' default).
+/// Plant step \[s\] (50 Hz, the scenarios' default).
 pub const DT_S: f64 = 0.02;
 
 /// One tick as an observer saw it.
 #[derive(Debug, Clone, Copy)]
 pub struct Record {
-    /// Tick time [s].
+    /// Tick time \[s\].
     pub t_s: f64,
     /// What the observer returned.
     pub est: Estimate,
@@ -83,9 +83,9 @@ pub fn open_loop(
 /// Measurement noise on the velocities fed to the observers.
 #[derive(Debug, Clone, Copy)]
 pub struct Noise {
-    /// Surge and sway [m/s, 1 sigma].
+    /// Surge and sway \[m/s, 1 sigma\].
     pub velocity_mps: f64,
-    /// Yaw rate [rad/s, 1 sigma].
+    /// Yaw rate \[rad/s, 1 sigma\].
     pub yaw_rate_radps: f64,
 }
 
