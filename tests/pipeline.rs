@@ -218,3 +218,119 @@ fn interrupt_stops_every_process_and_leaves_nothing_behind() {
     assert!(s["sim_time_s"].as_f64().unwrap() > 0.5, "{s}");
     assert_no_shared_memory_left(&out);
 }
+
+/// Every message of a log, by topic, with the NMPC's wall-clock solve times taken out (they are
+/// measurements of the machine, the one thing a lockstep run cannot reproduce).
+fn deterministic_messages(path: &Path) -> Vec<(String, u64, serde_json::Value)> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            if m.channel.topic == "/fairway/nmpc/status" {
+                v.as_object_mut().unwrap().remove("solve_time_ns");
+            }
+            (m.channel.topic.clone(), m.log_time, v)
+        })
+        .collect()
+}
+
+#[test]
+fn nmpc_pipeline_runs_with_observer_guidance_and_fallback_standing_by() {
+    let out = out_dir("nmpc");
+    let s = scenario("smoke-nmpc.toml");
+    let o = out.display().to_string();
+    let r = supervisor(&["--scenario", &s, "--out", &o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let sum = json(&out.join("summary.json"));
+    assert_eq!(sum["controller"], "nmpc");
+    assert_eq!(sum["completed"], true);
+    let nmpc = &sum["nmpc"];
+    // One solve per 0.5 s of the 40 s run.
+    assert_eq!(nmpc["solves"], 80, "{sum}");
+    assert_eq!(nmpc["failures"], 0, "{sum}");
+    assert_eq!(nmpc["fallback_steps"], 0, "{sum}");
+    for k in ["p50", "p99", "max"] {
+        assert!(nmpc["solve_ms"][k].as_f64().unwrap() > 0.0, "{k}: {sum}");
+    }
+    let obs = &sum["observer"];
+    assert_eq!(obs["rmse_n"].as_array().unwrap().len(), 3, "{sum}");
+    assert!(obs["samples"].as_u64().unwrap() > 1000, "{sum}");
+    let counts = topic_counts(&out.join("run.mcap"));
+    for topic in [
+        "/fairway/disturbance",
+        "/fairway/nmpc/plan",
+        "/fairway/nmpc/status",
+        "/fairway/control/baseline",
+    ] {
+        assert!(
+            counts.get(topic).copied().unwrap_or(0) > 0,
+            "{topic}: {counts:?}"
+        );
+    }
+    for p in ["guidance", "observer", "nmpc", "baseline"] {
+        assert!(
+            sum["processes"][p]["heartbeats"].as_u64().unwrap() >= 1,
+            "{p}: {sum}"
+        );
+    }
+    assert_no_shared_memory_left(&out);
+}
+
+#[test]
+fn nmpc_lockstep_runs_are_deterministic_but_for_solve_times() {
+    let run = |name: &str| {
+        let out = out_dir(name);
+        let r = supervisor(&[
+            "--scenario",
+            &scenario("smoke-nmpc.toml"),
+            "--out",
+            &out.display().to_string(),
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        deterministic_messages(&out.join("run.mcap"))
+    };
+    let (a, b) = (run("nmpc-det-a"), run("nmpc-det-b"));
+    assert!(a.len() > 10_000);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x, y);
+    }
+}
+
+#[test]
+fn default_scenario_passes_the_head_on_target_and_reaches_the_goal() {
+    let out = out_dir("default");
+    let r = supervisor(&[
+        "--scenario",
+        &scenario("head-on.toml"),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["controller"], "nmpc");
+    assert_eq!(s["collision"], false, "{s}");
+    assert_eq!(s["goal_reached"], true, "{s}");
+    assert!(s["min_target_distance_m"].as_f64().unwrap() > 50.0, "{s}");
+}
+
+#[test]
+fn anti_grounding_on_the_real_chart_reports_grounding_metrics() {
+    let out = out_dir("anti-grounding");
+    let r = supervisor(&[
+        "--scenario",
+        &scenario("anti-grounding.toml"),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s = json(&out.join("summary.json"));
+    assert_eq!(s["grounded"], false, "{s}");
+    let margin = s["min_grounding_distance_m"]
+        .as_f64()
+        .expect("a chart gives a number");
+    assert!(margin > 8.45 / 2.0, "{s}");
+    assert_no_shared_memory_left(&out);
+}

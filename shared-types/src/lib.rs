@@ -335,7 +335,8 @@ pub struct ControlCommand {
     pub status: u32,
 }
 
-/// Flag of [`ClockTick::flags`]: the last tick of the run; participants acknowledge and stop.
+/// Flag of [`ClockTick::flags`]: the last tick of the run; participants acknowledge it without
+/// publishing anything (the recorder closes the log on it) and stop.
 pub const TICK_FLAG_FINAL: u32 = 1;
 
 /// Clock mode of [`ClockTick::mode`].

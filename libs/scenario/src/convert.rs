@@ -195,3 +195,22 @@ pub fn sample_from_state(x: &VesselState) -> VesselStateSample {
         speed_over_ground_mps: vn.hypot(ve),
     }
 }
+
+/// The grounding hazards of the scenario's chart for the own ship's draft, or `None` without a
+/// chart.
+///
+/// # Errors
+/// [`fairway_charts::ChartLoadError`] naming the file and layer.
+pub fn chart_hazards(
+    s: &Scenario,
+) -> Result<Option<fairway_charts::Hazards>, fairway_charts::ChartLoadError> {
+    let Some(c) = &s.chart else { return Ok(None) };
+    let options = fairway_charts::ChartOptions {
+        draft_m: fairway_model::params::VesselParams::telemetron().draft_m,
+        under_keel_clearance_m: c.under_keel_clearance_m,
+        ..Default::default()
+    };
+    Ok(Some(
+        fairway_charts::Chart::load(&c.path, &options)?.hazards(),
+    ))
+}

@@ -296,19 +296,19 @@ pub struct GuidanceConfig {
     pub eta: f64,
     /// Range of the fields d_safe \[m\] (paper: the radar range, 2000).
     pub d_safe_m: f64,
-    /// Collision-avoidance radius r_safety \[m\] (not given by the paper; default 600).
+    /// Collision-avoidance radius r_safety \[m\] (not given by the paper; default 400).
     pub r_safety_m: f64,
     /// Starboard tilt gamma \[deg\] (paper: 45).
     pub gamma_deg: f64,
     /// Speed near a target as a fraction of the speed plan (paper: 0.5).
     pub u_safety_fraction: f64,
-    /// Anti-grounding radius r_grounding \[m\] (not given by the paper; default 150).
+    /// Anti-grounding radius r_grounding \[m\] (not given by the paper; default 300).
     pub r_grounding_m: f64,
     /// Speed near hazards u_grounding \[m/s\] (not given by the paper; default 3).
     pub u_grounding_mps: f64,
     /// COLREG roles (beyond the paper; `false` = the paper's literal behaviour).
     pub colregs: bool,
-    /// Give-way targets act from this range \[m\] (default 900).
+    /// Give-way targets act from this range \[m\] (default 600).
     pub give_way_range_m: f64,
     /// Stand-on targets act only within this range \[m\] (default 350) ...
     pub stand_on_act_range_m: f64,
@@ -320,6 +320,9 @@ pub struct GuidanceConfig {
     pub predict_targets: bool,
     /// Horizon of the predictions \[s\] (default 30, the NMPC's).
     pub prediction_horizon_s: f64,
+    /// Near a hazard the path leads into, slide along it (beyond the paper; `false` = head
+    /// straight away from it as the paper does).
+    pub slide_along_hazards: bool,
 }
 
 impl Default for GuidanceConfig {
@@ -328,18 +331,19 @@ impl Default for GuidanceConfig {
             rate_hz: 10.0,
             eta: 1.0,
             d_safe_m: 2000.0,
-            r_safety_m: 600.0,
+            r_safety_m: 400.0,
             gamma_deg: 45.0,
             u_safety_fraction: 0.5,
-            r_grounding_m: 150.0,
+            r_grounding_m: 300.0,
             u_grounding_mps: 3.0,
             colregs: true,
-            give_way_range_m: 900.0,
+            give_way_range_m: 600.0,
             stand_on_act_range_m: 350.0,
             min_cpa_m: 100.0,
             colreg_range_m: 1500.0,
             predict_targets: true,
             prediction_horizon_s: 30.0,
+            slide_along_hazards: true,
         }
     }
 }
@@ -539,8 +543,15 @@ impl Default for SensorConfig {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ChartConfig {
-    /// Chart file or folder.
+    /// Chart file or folder (formats: `libs/charts/README.md`).
     pub path: PathBuf,
+    /// Water wanted under the keel \[m\] (default 0.5): safety depth = draft 0.5 m + this.
+    #[serde(default = "default_ukc")]
+    pub under_keel_clearance_m: f64,
+}
+
+fn default_ukc() -> f64 {
+    0.5
 }
 
 /// `[evaluation]`: pass/fail lines of the summary (scenarios.md).
@@ -592,8 +603,10 @@ impl Scenario {
         let mut scenario = Self::parse(&text, path)?;
         if let Some(chart) = &mut scenario.chart {
             if chart.path.is_relative() {
+                // Absolute, so the resolved copy in the run folder points at the same chart.
                 let base = path.parent().unwrap_or(Path::new("."));
-                chart.path = base.join(&chart.path);
+                let joined = base.join(&chart.path);
+                chart.path = std::path::absolute(&joined).unwrap_or(joined);
             }
         }
         scenario.validate(path)?;
@@ -842,6 +855,13 @@ impl Scenario {
             true,
         )?;
         if let Some(c) = &self.chart {
+            v.range(
+                "chart.under_keel_clearance_m",
+                c.under_keel_clearance_m,
+                0.0,
+                100.0,
+                true,
+            )?;
             if !c.path.exists() {
                 return Err(v.err(
                     "chart.path",

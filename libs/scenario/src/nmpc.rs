@@ -1,19 +1,312 @@
-//! `[nmpc]`: settings of the nmpc process (documented in config/scenarios/README.md).
+//! `[nmpc]`: settings of the nmpc process (documented in config/scenarios/README.md and in the
+//! `fairway-nmpc` crate docs, which write the OCP out).
+//!
+//! Every key has a default, so an empty or missing `[nmpc]` section gives the paper's controller
+//! (N = 60, dt = 0.5 s, Q = diag(0, 0, mu, mu, 0, 150), R = 1e-4 on the yaw moment,
+//! W = diag(0, 0, 1e3, 1e3, 0, 1e3)) solved by real-time iteration.
+//!
+//! ```toml
+//! [nmpc]
+//! horizon = 60
+//! dt_s = 0.5
+//! mode = "rti"            # or "sqp"
+//! formulation = "fast"    # or "literal"
+//! ```
 
 use crate::InvalidValue;
 use serde::{Deserialize, Serialize};
 
+/// Longest horizon (the capacity of `fairway_types::NmpcPlan`).
+pub const MAX_HORIZON: usize = fairway_types::MAX_HORIZON;
+
+/// How the NMPC solves its nonlinear program each sample.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum NmpcMode {
+    /// Real-time iteration: one QP per sample at the shifted previous solution (default).
+    #[default]
+    Rti,
+    /// Sequential quadratic programming to convergence with a merit-function line search.
+    Sqp,
+}
+
+/// Which QP the NMPC builds.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum NmpcFormulation {
+    /// Slacks eliminated (W added to Q) and the decoupled position states taken out of the
+    /// QP; the same optimum as `literal` (tested), about 3x smaller (default).
+    #[default]
+    Fast,
+    /// The paper's OCP as written: six states, slack variables and slack constraints.
+    Literal,
+}
+
 /// `[nmpc]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
-pub struct NmpcConfig {}
+pub struct NmpcConfig {
+    /// Horizon N, shooting intervals (default 60; 1..=128).
+    pub horizon: usize,
+    /// Shooting interval and the NMPC's own sample period \[s\] (default 0.5).
+    pub dt_s: f64,
+    /// `rti` (default) or `sqp`.
+    pub mode: NmpcMode,
+    /// `fast` (default) or `literal`; `sqp` needs `fast`.
+    pub formulation: NmpcFormulation,
+    /// Heading and surge weight floor `w0` in `Q\[2\] = Q\[3\] = w0 + mu_gain * mu` (default 1).
+    /// Far from every field mu = 0 and the paper's weight would vanish; the floor keeps the
+    /// problem well posed even with the slack weights set to zero.
+    pub mu_floor: f64,
+    /// Gain on the normalised potential-field weight mu in \[0, 1\] (default 1000: at mu = 1,
+    /// i.e. at the safety radius, heading and surge weigh twice what the slacks alone give).
+    pub mu_gain: f64,
+    /// Yaw-rate weight `Q\[5\]` \[1/(rad/s)^2\] (default 150, the paper's).
+    pub yaw_rate_weight: f64,
+    /// Surge-force weight `R\[0\]` \[1/N^2\] (default 1e-7: holding 7 m/s costs 5 per step, a
+    /// 1.4 mm/s steady speed offset; the paper's R has 0 here).
+    pub tau_surge_weight_per_n2: f64,
+    /// Yaw-moment weight `R\[1\]` \[1/(N m)^2\] (default 1e-4, the paper's).
+    pub tau_yaw_weight_per_nm2: f64,
+    /// Slack weight `W\[2\]` on the heading error (default 1e3).
+    pub slack_weight_heading: f64,
+    /// Slack weight `W\[3\]` on the surge error (default 1e3).
+    pub slack_weight_surge: f64,
+    /// Slack weight `W\[5\]` on the yaw rate (default 1e3).
+    pub slack_weight_yaw_rate: f64,
+    /// Lower bound on the predicted surge speed \[m/s\] (default -2; the upper bound is the
+    /// vessel's `speed_max_mps`, the yaw-rate bound its `yaw_rate_max_radps`).
+    pub surge_min_mps: f64,
+    /// Interior-point duality-gap tolerance, absolute and relative (default 1e-7).
+    pub tol_gap: f64,
+    /// Interior-point primal/dual feasibility tolerance (default 1e-7).
+    pub tol_feas: f64,
+    /// Interior-point iteration limit per QP (default 50).
+    pub max_iter: u32,
+    /// Iterative refinement of clarabel's KKT solves (default false: 40 % faster at N = 60
+    /// and the same closed loop, see the bench; SQP always refines).
+    pub iterative_refinement: bool,
+    /// Interior-point step as a fraction of the step to the boundary (default 0.999, one
+    /// iteration fewer than clarabel's 0.99).
+    pub max_step_fraction: f64,
+    /// Wall-time limit per QP \[s\] (default 0.25, half the period; 0 = none). Only a failing
+    /// solve ever reaches it, so lockstep runs stay deterministic in the nominal case.
+    pub time_limit_s: f64,
+    /// SQP: iteration limit (default 20).
+    pub sqp_max_iter: u32,
+    /// SQP: KKT residual at which it stops (default 1e-6, in the QP's units).
+    pub sqp_kkt_tol: f64,
+    /// SQP: interior-point tolerances of its QPs (default 1e-10).
+    pub sqp_qp_tol: f64,
+    /// Failed solves in a row after which the baseline takes over (default 3).
+    pub failures_to_fallback: u32,
+    /// Successful solves in a row after which the NMPC takes back over (default 2).
+    pub successes_to_recover: u32,
+}
+
+impl Default for NmpcConfig {
+    fn default() -> Self {
+        Self {
+            horizon: 60,
+            dt_s: 0.5,
+            mode: NmpcMode::Rti,
+            formulation: NmpcFormulation::Fast,
+            mu_floor: 1.0,
+            mu_gain: 1000.0,
+            yaw_rate_weight: 150.0,
+            tau_surge_weight_per_n2: 1e-7,
+            tau_yaw_weight_per_nm2: 1e-4,
+            slack_weight_heading: 1e3,
+            slack_weight_surge: 1e3,
+            slack_weight_yaw_rate: 1e3,
+            surge_min_mps: -2.0,
+            tol_gap: 1e-7,
+            tol_feas: 1e-7,
+            max_iter: 50,
+            iterative_refinement: false,
+            max_step_fraction: 0.999,
+            time_limit_s: 0.25,
+            sqp_max_iter: 20,
+            sqp_kkt_tol: 1e-6,
+            sqp_qp_tol: 1e-10,
+            failures_to_fallback: 3,
+            successes_to_recover: 2,
+        }
+    }
+}
+
+fn invalid(key: &str, expected: &str, found: impl ToString) -> InvalidValue {
+    InvalidValue {
+        key: key.to_string(),
+        expected: expected.to_string(),
+        found: found.to_string(),
+    }
+}
+
+/// `lo <= x <= hi` and finite.
+fn within(key: &str, x: f64, lo: f64, hi: f64) -> Result<(), InvalidValue> {
+    if x.is_finite() && x >= lo && x <= hi {
+        Ok(())
+    } else {
+        Err(invalid(key, &format!("a number with {lo} <= x <= {hi}"), x))
+    }
+}
+
+/// `0 < x <= hi` and finite.
+fn positive(key: &str, x: f64, hi: f64) -> Result<(), InvalidValue> {
+    if x.is_finite() && x > 0.0 && x <= hi {
+        Ok(())
+    } else {
+        Err(invalid(key, &format!("a number with 0 < x <= {hi}"), x))
+    }
+}
 
 impl NmpcConfig {
     /// Checks ranges; the key of an error is relative to `[nmpc]`.
     ///
     /// # Errors
-    /// [`InvalidValue`].
+    /// [`InvalidValue`] naming the first key out of range.
     pub fn validate(&self) -> Result<(), InvalidValue> {
+        if !(1..=MAX_HORIZON).contains(&self.horizon) {
+            return Err(invalid(
+                "horizon",
+                &format!("an integer with 1 <= N <= {MAX_HORIZON}"),
+                self.horizon,
+            ));
+        }
+        positive("dt_s", self.dt_s, 10.0)?;
+        if self.mode == NmpcMode::Sqp && self.formulation != NmpcFormulation::Fast {
+            return Err(invalid(
+                "formulation",
+                "\"fast\" when mode = \"sqp\"",
+                "\"literal\"",
+            ));
+        }
+        within("mu_floor", self.mu_floor, 0.0, 1e6)?;
+        within("mu_gain", self.mu_gain, 0.0, 1e6)?;
+        within("yaw_rate_weight", self.yaw_rate_weight, 0.0, 1e6)?;
+        within(
+            "tau_surge_weight_per_n2",
+            self.tau_surge_weight_per_n2,
+            0.0,
+            1.0,
+        )?;
+        within(
+            "tau_yaw_weight_per_nm2",
+            self.tau_yaw_weight_per_nm2,
+            0.0,
+            1.0,
+        )?;
+        within("slack_weight_heading", self.slack_weight_heading, 0.0, 1e6)?;
+        within("slack_weight_surge", self.slack_weight_surge, 0.0, 1e6)?;
+        within(
+            "slack_weight_yaw_rate",
+            self.slack_weight_yaw_rate,
+            0.0,
+            1e6,
+        )?;
+        // Without any weight on heading and surge the NMPC has nothing to track.
+        if self.mu_floor + self.mu_gain + self.slack_weight_heading <= 0.0 {
+            return Err(invalid(
+                "mu_floor",
+                "a positive heading weight (mu_floor, mu_gain or slack_weight_heading > 0)",
+                self.mu_floor,
+            ));
+        }
+        within("surge_min_mps", self.surge_min_mps, -10.0, 0.0)?;
+        positive("tol_gap", self.tol_gap, 1e-2)?;
+        positive("tol_feas", self.tol_feas, 1e-2)?;
+        if !(1..=1000).contains(&self.max_iter) {
+            return Err(invalid(
+                "max_iter",
+                "an integer with 1 <= x <= 1000",
+                self.max_iter,
+            ));
+        }
+        if !(self.max_step_fraction > 0.5 && self.max_step_fraction < 1.0) {
+            return Err(invalid(
+                "max_step_fraction",
+                "a number with 0.5 < x < 1",
+                self.max_step_fraction,
+            ));
+        }
+        within("time_limit_s", self.time_limit_s, 0.0, 60.0)?;
+        if !(1..=200).contains(&self.sqp_max_iter) {
+            return Err(invalid(
+                "sqp_max_iter",
+                "an integer with 1 <= x <= 200",
+                self.sqp_max_iter,
+            ));
+        }
+        positive("sqp_kkt_tol", self.sqp_kkt_tol, 1.0)?;
+        positive("sqp_qp_tol", self.sqp_qp_tol, 1e-2)?;
+        if !(1..=100).contains(&self.failures_to_fallback) {
+            return Err(invalid(
+                "failures_to_fallback",
+                "an integer with 1 <= x <= 100",
+                self.failures_to_fallback,
+            ));
+        }
+        if !(1..=100).contains(&self.successes_to_recover) {
+            return Err(invalid(
+                "successes_to_recover",
+                "an integer with 1 <= x <= 100",
+                self.successes_to_recover,
+            ));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_the_papers() {
+        let c = NmpcConfig::default();
+        c.validate().unwrap();
+        assert_eq!((c.horizon, c.dt_s), (60, 0.5));
+        assert_eq!(c.yaw_rate_weight, 150.0);
+        assert_eq!(c.tau_yaw_weight_per_nm2, 1e-4);
+        assert_eq!(c.slack_weight_heading, 1e3);
+    }
+
+    #[test]
+    fn parses_partial_sections_and_rejects_unknown_keys() {
+        let c: NmpcConfig = toml::from_str("horizon = 20\nmode = \"sqp\"").unwrap();
+        assert_eq!(c.horizon, 20);
+        assert_eq!(c.mode, NmpcMode::Sqp);
+        assert_eq!(c.dt_s, 0.5);
+        assert!(toml::from_str::<NmpcConfig>("horizn = 20").is_err());
+        assert!(toml::from_str::<NmpcConfig>("mode = \"fast\"").is_err());
+    }
+
+    #[test]
+    fn validate_names_key_expected_and_found() {
+        let c = NmpcConfig {
+            horizon: 129,
+            ..Default::default()
+        };
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.key, "horizon");
+        assert!(e.expected.contains("128"), "{e:?}");
+        assert_eq!(e.found, "129");
+        let c = NmpcConfig {
+            dt_s: f64::NAN,
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "dt_s");
+        let c = NmpcConfig {
+            mode: NmpcMode::Sqp,
+            formulation: NmpcFormulation::Literal,
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "formulation");
+        let c = NmpcConfig {
+            surge_min_mps: 1.0,
+            ..Default::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "surge_min_mps");
     }
 }

@@ -18,8 +18,14 @@
 //!   no field until it is within `stand_on_act_range_m` on a predicted CPA below `min_cpa_m`
 //!   (rule 17: keep course and speed until the give-way ship is not acting); a give-way target
 //!   acts from `give_way_range_m`, earlier than `r_safety`.
-//! - Predicted targets: a track repels from where its constant-velocity motion takes it at
-//!   min(TCPA, `prediction_horizon_s`) rather than from where it is now.
+//! - Sliding along hazards ([`GuidanceParams::slide_along_hazards`]): near a hazard the path
+//!   leads into, the heading blends towards alpha tilted by gamma to the side nearer the path
+//!   instead of straight away from it, so the boat rounds an islet instead of stalling in the
+//!   field's local minimum.
+//! - Predicted targets: a track exerts its field only if, under constant velocities, the pair
+//!   will come within reach at min(TCPA, `prediction_horizon_s`), and not once its closest
+//!   approach is past (the pair is opening): no manoeuvres for ships that pass wide or have
+//!   passed. How hard the boat reacts stays the paper's, from the present range.
 
 #![warn(missing_docs)]
 
@@ -61,6 +67,8 @@ pub struct GuidanceParams {
     pub predict_targets: bool,
     /// Horizon of those predictions \[s\] (the NMPC's 30 s).
     pub prediction_horizon_s: f64,
+    /// Near a hazard, slide along it instead of heading straight away from it.
+    pub slide_along_hazards: bool,
 }
 
 impl Default for GuidanceParams {
@@ -68,18 +76,19 @@ impl Default for GuidanceParams {
         Self {
             eta: 1.0,
             d_safe_m: 2000.0,
-            r_safety_m: 600.0,
+            r_safety_m: 400.0,
             gamma_rad: std::f64::consts::FRAC_PI_4,
             u_safety_fraction: 0.5,
-            r_grounding_m: 150.0,
+            r_grounding_m: 300.0,
             u_grounding_mps: 3.0,
             colregs: true,
-            give_way_range_m: 900.0,
+            give_way_range_m: 600.0,
             stand_on_act_range_m: 350.0,
             min_cpa_m: 100.0,
             colreg_range_m: 1500.0,
             predict_targets: true,
             prediction_horizon_s: 30.0,
+            slide_along_hazards: true,
         }
     }
 }
@@ -149,13 +158,19 @@ pub fn repulsive_force(q: [f64; 2], q_i: [f64; 2], eta: f64, d_safe_m: f64) -> [
 pub struct Guidance {
     params: GuidanceParams,
     colregs: ColregTracker,
+    passed: std::collections::BTreeSet<u32>,
 }
+
+/// A passed target counts as a threat again only when its closest approach is this far ahead
+/// [s].
+const PASSED_HYSTERESIS_S: f64 = 10.0;
 
 impl Guidance {
     /// A guidance with `params`.
     pub fn new(params: GuidanceParams) -> Self {
         Self {
             params,
+            passed: Default::default(),
             colregs: ColregTracker::new(
                 ClassifierLimits::default(),
                 params.colreg_range_m,
@@ -190,6 +205,7 @@ impl Guidance {
         let mut closest_track_true = f64::INFINITY;
         let mut encounters = Vec::new();
         self.colregs.retain(|id| tracks.iter().any(|t| t.id == id));
+        self.passed.retain(|id| tracks.iter().any(|t| t.id == *id));
         for t in tracks {
             let rel = [t.position[0] - q[0], t.position[1] - q[1]];
             let v_rel = [
@@ -197,17 +213,32 @@ impl Guidance {
                 t.velocity[1] - own.velocity[1],
             ];
             let (tcpa_s, dcpa_m) = cpa(rel, v_rel);
-            let source = if p.predict_targets {
+            let range = rel[0].hypot(rel[1]);
+            // With predictions, a track acts only if the pair will come within its reach at
+            // min(TCPA, horizon) under constant velocities: a target that will pass wide
+            // exerts no field and causes no manoeuvre. How hard the boat reacts stays the
+            // paper's: it depends on the present range.
+            let predicted_range = {
                 let tp = tcpa_s.min(p.prediction_horizon_s);
-                [
-                    t.position[0] + t.velocity[0] * tp,
-                    t.position[1] + t.velocity[1] * tp,
-                ]
-            } else {
-                t.position
+                (rel[0] + v_rel[0] * tp).hypot(rel[1] + v_rel[1] * tp)
             };
-            let distance = (q[0] - source[0]).hypot(q[1] - source[1]);
-            let mut active = true;
+            let distance = range;
+            // With predictions on, a target whose closest approach is behind us (opening) is no
+            // longer a threat: its field would only push the boat about after the pass. The
+            // hysteresis keeps the boat's own manoeuvres from switching it back on and off.
+            let was_passed = self.passed.contains(&t.id);
+            let passed = p.predict_targets
+                && if was_passed {
+                    tcpa_s < PASSED_HYSTERESIS_S
+                } else {
+                    tcpa_s <= 0.0
+                };
+            if passed {
+                self.passed.insert(t.id);
+            } else {
+                self.passed.remove(&t.id);
+            }
+            let mut active = !passed;
             let mut reach = p.r_safety_m;
             if p.colregs {
                 let target_k = kinematics(t.position, t.velocity);
@@ -215,18 +246,26 @@ impl Guidance {
                 if let Some(e) = latched {
                     match e.situation.role() {
                         Role::StandOn => {
-                            let range = rel[0].hypot(rel[1]);
-                            active = range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
+                            // Rule 17(b): once it must act, it acts as decisively as a give-way
+                            // ship would.
+                            active &= range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
+                            reach = p.give_way_range_m.max(p.r_safety_m);
                         }
                         Role::GiveWay => reach = p.give_way_range_m.max(p.r_safety_m),
                     }
                     encounters.push((t.id, e, active));
                 }
             }
+            if p.predict_targets && predicted_range > reach {
+                active = false;
+            }
+            if let Some(last) = encounters.last_mut().filter(|e| e.0 == t.id) {
+                last.2 = active;
+            }
             if !active {
                 continue;
             }
-            let f = repulsive_force(q, source, p.eta, p.d_safe_m);
+            let f = repulsive_force(q, t.position, p.eta, p.d_safe_m);
             force[0] += f[0];
             force[1] += f[1];
             // Scale the distance so that `reach` plays the part of r_safety in the blend.
@@ -264,8 +303,13 @@ impl Guidance {
                 )
             } else if d_ground < closest_track && d_ground <= p.r_grounding_m && magnitude > 0.0 {
                 let w = 1.0 - d_ground / p.r_grounding_m;
+                let target = if p.slide_along_hazards {
+                    slide_direction(alpha, psi_los_rad, p.gamma_rad)
+                } else {
+                    alpha
+                };
                 (
-                    blend(alpha, w),
+                    blend(target, w),
                     (1.0 - w) * u_sp_mps + w * p.u_grounding_mps.min(u_sp_mps),
                     d_ground,
                     Mode::AntiGrounding,
@@ -286,6 +330,24 @@ impl Guidance {
             mode,
             encounters,
         }
+    }
+}
+
+/// Where to head near a hazard whose field points along `alpha`: while the path leads away from
+/// it, the paper's `alpha`; while the path leads into it, `alpha` turned by `tilt` towards the
+/// side nearer the path (away from the shore and along it at once, as the COLAV tilt gamma
+/// slides round a ship), so the boat rounds an islet instead of stalling in front of it (a pure
+/// repulsive field has a local minimum there).
+pub fn slide_direction(alpha_rad: f64, psi_los_rad: f64, tilt_rad: f64) -> f64 {
+    if wrap_pi(alpha_rad - psi_los_rad).abs() <= std::f64::consts::FRAC_PI_2 {
+        return alpha_rad;
+    }
+    let left = wrap_pi(alpha_rad - tilt_rad);
+    let right = wrap_pi(alpha_rad + tilt_rad);
+    if wrap_pi(left - psi_los_rad).abs() < wrap_pi(right - psi_los_rad).abs() {
+        left
+    } else {
+        right
     }
 }
 

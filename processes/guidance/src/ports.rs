@@ -35,6 +35,7 @@ pub fn params(c: &GuidanceConfig) -> GuidanceParams {
         colreg_range_m: c.colreg_range_m,
         predict_targets: c.predict_targets,
         prediction_horizon_s: c.prediction_horizon_s,
+        slide_along_hazards: c.slide_along_hazards,
     }
 }
 
@@ -53,9 +54,21 @@ fn tracks_of(targets: &TargetShips) -> Vec<Track> {
         .collect()
 }
 
-/// Guidance with its LOS path and rate.
+/// Building the guidance of a scenario failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GuidanceBuildError {
+    /// The own ship's path is degenerate.
+    #[error("own_ship: {0}")]
+    Path(#[from] fairway_model::los::LosNewError),
+    /// The chart cannot be read.
+    #[error(transparent)]
+    Chart(#[from] fairway_charts::ChartLoadError),
+}
+
+/// Guidance with its LOS path, chart and rate.
 pub struct GuidanceNode {
     guidance: Guidance,
+    hazards: Option<fairway_charts::Hazards>,
     los: LosGuidance,
     period_ns: u64,
     next_due_ns: u64,
@@ -63,14 +76,16 @@ pub struct GuidanceNode {
 }
 
 impl GuidanceNode {
-    /// The guidance of `scenario`'s own ship.
+    /// The guidance of `scenario`'s own ship, with its chart's hazards if it names one.
     ///
     /// # Errors
-    /// A degenerate path.
-    pub fn new(scenario: &Scenario) -> Result<Self, fairway_model::los::LosNewError> {
+    /// A degenerate path or an unreadable chart.
+    pub fn new(scenario: &Scenario) -> Result<Self, GuidanceBuildError> {
         let (_, los) = convert::own_ship(scenario)?;
+        let hazards = convert::chart_hazards(scenario)?;
         Ok(Self {
             guidance: Guidance::new(params(&scenario.guidance)),
+            hazards,
             los,
             period_ns: (1e9 / scenario.guidance.rate_hz).round() as u64,
             next_due_ns: 0,
@@ -104,7 +119,10 @@ impl GuidanceNode {
             los.course_des_rad,
             u_sp,
             &tracks_of(targets),
-            None,
+            self.hazards
+                .as_ref()
+                .and_then(|h| h.closest([s.north_m, s.east_m]))
+                .map(|(_, point)| point),
         );
         let mode = match out.mode {
             _ if los.finished => GuidanceMode::Finished,

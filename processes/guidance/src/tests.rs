@@ -121,6 +121,7 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
     // The paper's literal behaviour (colregs off) manoeuvres at once.
     let mut literal = Guidance::new(GuidanceParams {
         colregs: false,
+        predict_targets: false,
         ..Default::default()
     });
     let out = literal.step(
@@ -128,7 +129,7 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
         &own_north(0.0),
         NORTH,
         7.0,
-        &[crossing_from_port(350.0, -350.0)],
+        &[crossing_from_port(250.0, -250.0)],
         None,
     );
     assert_eq!(out.mode, Mode::CollisionAvoidance);
@@ -150,33 +151,43 @@ fn a_hazard_ahead_turns_away_and_slows_to_u_grounding() {
 }
 
 #[test]
-fn prediction_reacts_to_where_a_crossing_target_will_be() {
-    // A target far to starboard on a collision course: its present position is beyond
-    // r_safety, its predicted one is not.
+fn prediction_drops_a_target_that_has_passed() {
+    // Astern, within r_safety, opening: the paper's field still pushes; with predictions the
+    // pair is known to be opening and the boat keeps to its path.
     let ts = Track {
         id: 4,
-        position: [450.0, 450.0],
-        velocity: [0.0, -7.0],
+        position: [-300.0, 50.0],
+        velocity: [-7.0, 0.0],
     };
     let params = GuidanceParams {
         colregs: false,
         ..Default::default()
     };
-    let mut now = Guidance::new(GuidanceParams {
+    let mut literal = Guidance::new(GuidanceParams {
         predict_targets: false,
         ..params
     });
     let mut predicted = Guidance::new(params);
+    let own = own_north(0.0);
     assert_eq!(
-        now.step(0.0, &own_north(0.0), NORTH, 7.0, &[ts], None).mode,
-        Mode::PathFollowing
-    );
-    assert_eq!(
-        predicted
-            .step(0.0, &own_north(0.0), NORTH, 7.0, &[ts], None)
-            .mode,
+        literal.step(0.0, &own, NORTH, 7.0, &[ts], None).mode,
         Mode::CollisionAvoidance
     );
+    assert_eq!(
+        predicted.step(0.0, &own, NORTH, 7.0, &[ts], None).mode,
+        Mode::PathFollowing
+    );
+}
+
+#[test]
+fn near_a_hazard_the_path_leads_into_the_boat_slides_along_it() {
+    // Shore dead ahead: the paper's heading goes straight back; sliding turns it by gamma to
+    // the side nearer the path instead.
+    let alpha = std::f64::consts::PI; // field points South, the path North
+    let slid = slide_direction(alpha, NORTH, std::f64::consts::FRAC_PI_4);
+    assert!((wrap_pi(slid - alpha).abs() - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+    // A path already leading away keeps the paper's direction.
+    assert_eq!(slide_direction(0.2, 0.0, std::f64::consts::FRAC_PI_4), 0.2);
 }
 
 /// Closed loop in-process: the own ship (PID on the guidance reference) against a head-on target

@@ -207,7 +207,11 @@ pub fn run(
                 continue;
             };
             let cycle = Instant::now();
-            ports.pump(&mut observer, &mut health)?;
+            // On the final tick participants acknowledge without publishing: nobody consumes
+            // it, and the recorder closes its log as soon as it has handled the tick.
+            if tick.flags & TICK_FLAG_FINAL == 0 {
+                ports.pump(&mut observer, &mut health)?;
+            }
             lockstep.done(&tick)?;
             health.cycle(tick.sim_time_ns, cycle.elapsed());
             if tick.flags & TICK_FLAG_FINAL != 0 {

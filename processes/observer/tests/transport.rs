@@ -154,16 +154,20 @@ fn lockstep_run(prefix: &str) {
         };
         clock.send(stamp, &tick).unwrap();
         coordinator.wait_done(k, &never).unwrap();
-        // Acknowledged: the estimate of tick k is there already.
+        // Acknowledged: the estimate of tick k is there already (none on the final tick, which
+        // participants acknowledge without publishing).
         let before = received.len();
         estimates.drain(|h, e| received.push((*h, *e))).unwrap();
-        assert_eq!(received.len(), before + 1, "tick {k}");
-        assert_eq!(received.last().unwrap().0.tick, k);
+        let expected = usize::from(k != last_tick);
+        assert_eq!(received.len(), before + expected, "tick {k}");
+        if expected == 1 {
+            assert_eq!(received.last().unwrap().0.tick, k);
+        }
         plant.step();
     }
     handle.join().unwrap();
 
-    assert_eq!(received.len() as u64, last_tick + 1);
+    assert_eq!(received.len() as u64, last_tick);
     for (k, (h, _)) in received.iter().enumerate() {
         assert_eq!((h.tick, h.sim_time_ns), (k as u64, t_ns(k as u64)));
         assert_eq!(h.publisher_role, ProcessRole::Observer as u32);

@@ -620,3 +620,68 @@ mod tests {
         assert_eq!(Thresholds::for_own_length(10.0).goal_radius_m, 70.0);
     }
 }
+
+/// Grounding against a chart's hazards: the smallest distance of the own ship's centre to a
+/// hazard over the run (0 inside one), and whether the hull came within half a boat length of
+/// one (scenarios.md: grounding when the hull is within L/2 of a hazard).
+pub fn grounding(run: &RunData, hazards: &fairway_charts::Hazards) -> (bool, Option<f64>) {
+    let min = run
+        .own
+        .iter()
+        .filter(|s| s.north_m.is_finite() && s.east_m.is_finite())
+        .filter_map(|s| {
+            let p = [s.north_m, s.east_m];
+            if hazards.contains(p) {
+                Some(0.0)
+            } else {
+                hazards.closest(p).map(|(d, _)| d)
+            }
+        })
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))));
+    (min.is_some_and(|d| d <= run.own_length_m / 2.0), min)
+}
+
+#[cfg(test)]
+mod grounding_tests {
+    use super::*;
+    use crate::run_data::OwnSample;
+
+    fn run_through(points: &[[f64; 2]]) -> RunData {
+        RunData {
+            own: points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| OwnSample {
+                    t_s: i as f64,
+                    north_m: p[0],
+                    east_m: p[1],
+                    ..Default::default()
+                })
+                .collect(),
+            own_length_m: 8.45,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn grounding_is_judged_on_the_shipped_chart() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../config/charts/archipelago.geojson");
+        let hazards = fairway_charts::Chart::load(&path, &fairway_charts::ChartOptions::default())
+            .unwrap()
+            .hazards();
+        // Straight over Storholmen (centre N 1800, E 700): aground.
+        let (grounded, min) =
+            grounding(&run_through(&[[1000.0, 700.0], [1800.0, 700.0]]), &hazards);
+        assert!(grounded);
+        assert_eq!(min, Some(0.0));
+        // Open water far from everything: not aground, a positive distance.
+        let (grounded, min) = grounding(
+            &run_through(&[[-400.0, -1400.0], [-300.0, -1400.0]]),
+            &hazards,
+        );
+        assert!(!grounded);
+        assert!(min.unwrap() > 50.0, "{min:?}");
+        assert_eq!(grounding(&run_through(&[]), &hazards), (false, None));
+    }
+}

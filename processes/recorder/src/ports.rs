@@ -263,7 +263,9 @@ pub fn run(
         if lockstep {
             // Everything of earlier ticks has arrived: their publishers acknowledged before
             // this tick was sent.
-            write_all(&mut log, orderer.release_through(newest.saturating_sub(1)))?;
+            if let Some(complete) = newest.checked_sub(1) {
+                write_all(&mut log, orderer.release_through(complete))?;
+            }
             if let Some(p) = participant.as_mut() {
                 for t in &ticks {
                     p.done(t)?;
@@ -307,10 +309,20 @@ fn write_outputs(
     messages: u64,
     out_dir: &Path,
 ) -> Result<(), RecorderError> {
-    let nmpc = controller_stats::nmpc_summary(&collector.nmpc);
+    let nmpc =
+        (!collector.nmpc.is_empty()).then(|| fairway_nmpc::summary::summarize(&collector.nmpc));
     let observer =
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
-    let (run, health) = collector.finish(wall_time_s, completed);
+    let (mut run, health) = collector.finish(wall_time_s, completed);
+    match fairway_scenario::convert::chart_hazards(scenario) {
+        Ok(Some(hazards)) => {
+            let (grounded, min_m) = crate::metrics::grounding(&run, &hazards);
+            run.grounded = Some(grounded);
+            run.min_grounding_distance_m = min_m;
+        }
+        Ok(None) => {}
+        Err(e) => tracing::error!("grounding metrics left null: {e}"),
+    }
     let e = &scenario.evaluation;
     let thresholds = Thresholds {
         collision_m: e.collision_m,

@@ -1,0 +1,208 @@
+//! `fairway-nmpc`: the paper's NMPC (Menges, Tengesdal, Rasheed, IFAC 2024, eq. OCP) as a
+//! library, solved by real-time iteration (or SQP) on clarabel, plus its process and a bench.
+//!
+//! - [`ocp`]: the problem as data (settings, instance, trajectories, cost, defects).
+//! - [`rk4`]: one shooting interval and its exact Jacobians.
+//! - [`qp`]: the QP of one iteration, in the literal and the fast formulation.
+//! - [`solver`]: [`solver::Nmpc`], RTI / SQP, warm start, the plan.
+//! - [`fallback`]: who drives when solves fail (plain logic).
+//! - [`controller`]: [`controller::NmpcController`], wire types in and out, its own period.
+//! - [`ports`]: the adapter to the bus; `src/main.rs` is the thin process main.
+//! - [`summary`]: percentiles and the `nmpc` object of `summary.json` ([`summary::summarize`]).
+//! - [`sim`], [`dump`]: the in-process closed loop and the JSON dump of the bench.
+//!
+//! ```
+//! use fairway_nmpc::ocp::{OcpInstance, OcpSettings};
+//! use fairway_nmpc::solver::Nmpc;
+//! let mut nmpc = Nmpc::new(OcpSettings::paper(20)).unwrap();
+//! // At 6 m/s heading north; turn to 90 deg and speed up to 8 m/s, no field, no disturbance.
+//! let inst = OcpInstance::new([0.0, 0.0, 0.0, 6.0, 0.0, 0.0], 90f64.to_radians(), 8.0, 0.0, [0.0; 3]);
+//! let report = nmpc.solve(&inst);
+//! assert!(report.applied());
+//! let [tau_u, tau_r] = nmpc.plan().inputs[0];
+//! assert!(tau_u > 6965.0 && tau_r > 2000.0, "accelerates and turns to starboard");
+//! ```
+//!
+//! # The OCP
+//!
+//! Direct multiple shooting over `N` intervals of `dt` (defaults 60 and 0.5 s, a 30 s horizon):
+//!
+//! ```text
+//! min over x_0..x_N, tau_0..tau_{N-1}, xi_0..xi_{N-1}
+//!     J = sum_{k=0}^{N-1}  x~_k' Q x~_k  +  tau_k' R tau_k  +  xi_k' W xi_k
+//! s.t. x_{k+1} = F(x_k, tau_k, d)                         k = 0..N-1   (a)
+//!      x_0     = x^  (the measured state)                               (b)
+//!      u_min <= u_k <= U_max,  -r_max <= r_k <= r_max     k = 1..N     (c)
+//!      tau_u,min <= tau_u,k <= tau_u,max, |tau_r,k| <= tau_r,max   k = 0..N-1   (d)
+//!      d = tau_hat (observer, when healthy) or 0, constant over the horizon   (e)
+//!      -xi_k <= x~_k <= xi_k,  xi_k >= 0                  k = 0..N-1   (f, g)
+//!
+//! x = [x, y, psi, u, v, r] (NED position, heading; body surge, sway, yaw rate), tau = [tau_u, tau_r]
+//! x~_k = [0, 0, psi_ref - psi_k, u_ref - u_k, 0, r_k]
+//! Q = diag(0, 0, q_mu, q_mu, 0, 150),  q_mu = mu_floor + mu_gain * mu  (1 + 1000 mu)
+//! R = diag(1e-7 /N^2, 1e-4 /(N m)^2)
+//! W = diag(0, 0, 1e3, 1e3, 0, 1e3)
+//! F = one classical RK4 step of dt of fairway_model::dynamics::state_derivative with no
+//!     current and tau = [tau_u, 0, tau_r]:  M nu' = tau + d - C(nu) nu - D(nu) nu
+//! bounds: U_max = 10 m/s, u_min = -2 m/s, r_max = 15 deg/s, tau_u in [-6550, 13100] N,
+//!         |tau_r| <= 2580 N m (the vessel's limits; `[nmpc] surge_min_mps` gives u_min)
+//! ```
+//!
+//! # Choices where the paper leaves room
+//!
+//! - **mu.** `GuidanceReference::weight_mu` arrives normalised in \[0, 1\] (0 without any field).
+//!   The heading and surge weight is `q_mu = mu_floor + mu_gain * mu` with a floor of 1 and a
+//!   gain of 1000: with the slack terms (next point) heading and surge weigh `1001` far from
+//!   every field and `2001` at mu = 1 (at the safety radius), twice as tight. The floor keeps
+//!   the problem posed even with the slack weights at zero. Out-of-range or NaN mu is clamped
+//!   (NaN counts as "no field").
+//! - **The slacks weigh too.** With the quadratic slack penalty, `xi = |x~|` at the optimum, so
+//!   `W` adds to `Q`: effective weights `1001..2001` on heading and surge and `1150` on yaw rate.
+//!   So the turn is limited by `r_max`, not by the weights (the closed-loop test sees it).
+//! - **R** (the paper's 6x6 `diag(0, 0, 0, 0, 0, 1e-4)` is a typo for the 2 inputs): `1e-4` on
+//!   `tau_r` as the paper; on `tau_u` `1e-7 /N^2` rather than 0, so the QP is strictly convex in
+//!   every input. Holding 7 m/s costs 4.9 per step and biases the steady speed by 1.4 mm/s.
+//! - **Units.** The QP works in kN and kN m (states in rad, m/s, rad/s); with newtons clarabel
+//!   takes more iterations.
+//! - **Heading.** The measured heading is wrapped to \[-pi, pi); the heading reference becomes
+//!   `psi_ref = psi_0 + wrap(psi_des - psi_0)` and stays constant over the horizon, while the
+//!   predicted headings are continuous (never wrapped), so 175 deg to -170 deg is a 15 deg turn
+//!   to starboard.
+//! - **Bounds on k = 1..N only.** `x_0` is the measurement; a measured state just outside a bound
+//!   (noise, model error) must not make the problem infeasible. Sway and position are
+//!   unbounded. As in the paper there is no terminal cost, so `tau_{N-1}` only pays `R`.
+//! - **The yaw-rate reference is 0**: the paper's `x~` penalises `r` itself. The command's
+//!   `yaw_rate_ref_radps` is therefore 0; `heading_ref_rad` and `surge_ref_mps` are the
+//!   references of the OCP.
+//! - **d.** The observer's `tau_hat` when `DisturbanceEstimate::healthy == 1` (and the process
+//!   runs without `--no-observer`), else 0; a non-finite estimate counts as 0.
+//!
+//! # Real-time iteration
+//!
+//! One QP per sample, in deviations from a linearisation point: the previous plan's inputs
+//! shifted by one interval (the last one repeated), **rolled out from the measured state**
+//! through `F`. Every defect is then zero at the linearisation point. Shifting the QP's own
+//! predicted states instead failed at N = 20 in the bench's 90 deg turn: the QP's linear
+//! prediction of the sway in a hard turn reached -7.7 m/s, the next linearisation point started
+//! there, and RK4 at 0.5 s is unstable for the sway damping beyond |v| of about 5.5 m/s. A
+//! rollout is always a trajectory the model can reach, costs nothing extra (the intervals are
+//! evaluated for the Jacobians anyway), and the multiple-shooting QP is unchanged.
+//!
+//! The Hessian is Gauss-Newton: the cost is already quadratic in `(x, tau)`, so its Hessian is
+//! exact (constant but for mu) and only the dynamics' curvature is left out. The Jacobians are
+//! exact derivatives of RK4 ([`rk4`], tested against finite differences of
+//! `fairway_model::dynamics::rk4_step`). The clarabel solver is built once with
+//! `presolve_enable = false` and every structurally possible entry kept (explicit zeros
+//! included); each sample only overwrites `P`, `q`, `A` and `b` in place, and `solve()` is
+//! timed by the caller (clarabel's `solve_time` would include setup).
+//!
+//! The published plan ([`solver::Nmpc::prediction`]) is the model's simulation of the plan's
+//! inputs from the measured state; after an RTI step the QP's own states are a linear
+//! prediction that drifts from it in hard turns.
+//!
+//! # The fast formulation
+//!
+//! `[nmpc] formulation = "fast"` (default) solves the same optimum with a QP a third the size
+//! (N = 60: 360 variables and 720 constraints against 846 and 1926):
+//!
+//! 1. **Slacks eliminated.** For `W_i > 0`, minimising `W_i xi_i^2` subject to
+//!    `xi_i >= |x~_i|` gives `xi_i = |x~_i|`, so the term is `W_i x~_i^2`. For `W_i = 0` the
+//!    slack is free and costs nothing (and `x~_i = 0` there anyway). The slacks and their
+//!    `18 N` rows go, and `Q + W` is the stage weight.
+//! 2. **Positions out of the QP.** Without current in the model, `x` and `y` enter neither the
+//!    cost nor any bound nor the dynamics of `psi, u, v, r` (exact structural zeros, tested).
+//!    The QP over `(psi, u, v, r, tau)` has the same optimum; the positions follow from the
+//!    linearised dynamics afterwards, which is exactly what the literal QP gives them.
+//! 3. **x_0 substituted** (it is fixed), and the structural zeros of the RK4 Jacobians left out
+//!    of the pattern (the yaw rate depends on itself and `tau_r` only, the heading on itself,
+//!    `r` and `tau_r`).
+//!
+//! `qp::tests::literal_and_fast_formulations_reach_the_same_optimum` solves both on the same
+//! hard instances (bounds active, field weight, disturbance) and compares inputs (1e-3 N),
+//! states (1e-5), slacks and cost; `nmpc-bench` solves the literal QP on every instance of its
+//! closed loop and reports the largest input difference.
+//!
+//! # SQP
+//!
+//! `[nmpc] mode = "sqp"`: Gauss-Newton SQP on the fast formulation from the same linearisation
+//! point, to a KKT residual below `sqp_kkt_tol` (1e-6). After each QP, a backtracking Armijo
+//! line search on the merit function `phi = J + rho |h|_1` (`h` the defects of heading, surge,
+//! sway and yaw rate, `rho = max(rho, 1.1 max |lambda|)`); multipliers move with the step. The
+//! KKT residual at an iterate is `max(|grad J + A' z|, |h|, bound violation, |z_i s_i|)` in the
+//! QP's units, evaluated from the QP data assembled there (its `q` is the cost gradient, `A` the
+//! constraint Jacobian, `b` the residuals), so it costs no extra solve. SQP QPs use tolerances of
+//! 1e-10 with refined KKT solves. If the iteration limit is hit, or a later QP fails, the last
+//! accepted iterate is applied with outcome `AlmostSolved`; if the first QP fails, the solve
+//! fails. Positions are finally integrated exactly.
+//!
+//! # Solver settings chosen for speed
+//!
+//! Interior-point tolerances 1e-7 (`tol_gap`, `tol_feas`), at most 50 iterations, 0.25 s wall
+//! limit (half the period; only a failing solve ever reaches it), no iterative refinement of
+//! the KKT solves, step fraction 0.999. `nmpc-bench` runs a second closed loop with 1e-10,
+//! refinement on and clarabel's 0.99 in the same run and reports the largest differences: on
+//! the bench's 120 s turning run they are below 1e-4 deg of heading, 1e-6 m/s and 0.05 N m.
+//!
+//! # Failures
+//!
+//! Every clarabel status is mapped ([`qp::outcome_of`]): `Solved` and `AlmostSolved` apply;
+//! infeasible (also "almost"), iteration or time limit, numerical error, insufficient progress,
+//! callback or unsolved do not, and then the shifted previous plan's next input is applied.
+//! After `failures_to_fallback` (3) failures in a row the baseline's command (from
+//! `fairway/control/baseline`, forwarded with source `Pid`, also between samples as each new
+//! one arrives) takes over until `successes_to_recover` (2) solves succeed in a row (see
+//! [`fallback`]). `NmpcStatus::in_charge` says who drives; `ControlCommand::status` is 0 for a
+//! fresh solution, 1 for the shifted previous plan, 2 for a forwarded baseline command. With no
+//! baseline command heard yet the NMPC keeps to its shifted plan.
+//!
+//! # The process
+//!
+//! `fairway-nmpc --scenario S --prefix P [--in-charge] [--no-observer]`. It reads the own-ship
+//! state (newest), guidance, the disturbance estimate and the baseline's command (in lockstep the
+//! newest sample of a tick before the current one), solves every `dt_s` of simulated time from
+//! the first tick with state and guidance, and publishes the command (with `--in-charge`, on
+//! `fairway/control/command`), the plan (`fairway/nmpc/plan`) and the status
+//! (`fairway/nmpc/status`), once per sample: the plant holds the command in between. In
+//! lockstep it acknowledges every tick (the final one without acting). `--no-observer` is the
+//! paper's comparison: d = 0 and source `NmpcNoObserver`.
+//!
+//! # Dump format
+//!
+//! `nmpc-bench --dump DIR` writes `DIR/ocp_<step>.json` per sample ([`dump::OcpDump`]):
+//!
+//! ```text
+//! format          "fairway-nmpc-ocp/v1"
+//! step, time_s    sample index and simulated time [s]
+//! horizon, dt_s   N and the interval [s]
+//! x0              [x, y, psi, u, v, r] (m, rad, m/s, rad/s; psi in [-pi, pi))
+//! reference       {heading_rad (psi_ref, within pi of x0[2]), surge_mps, yaw_rate_radps = 0}
+//! weight_mu       mu in [0, 1]
+//! disturbance     d = [X, Y, N] (N, N, N m), body frame, constant over the horizon
+//! weights         {q: diag(Q) with mu applied, r: diag(R) per N^2 and (N m)^2, w: diag(W)}
+//! bounds          {surge_mps, yaw_rate_radps, tau_surge_n, tau_yaw_nm: [min, max]}
+//! bounds_apply_to "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}"
+//! model           fairway_model::params::VesselParams (mass_kg, inertia_z_kgm2, damping, ...)
+//! integrator      one RK4 step per interval of the current-free model, tau = [tau_u, 0, tau_r]
+//! initial_guess   {states: N+1 x 6, inputs: N x 2}: the shifted previous inputs (the states
+//!                 are their rollout from x0, which the solver recomputes)
+//! solution        {mode, formulation, states, inputs, slacks (N x 6), cost (J above),
+//!                  status, iterations, qp_solves, solve_ms, kkt_residual}: what was applied
+//! converged       the same for SQP to convergence from the same guess: the NLP's optimum
+//! ```
+//!
+//! The cost `J` is evaluated at the solution with the slacks at `|x~|`. Give another solver
+//! `x0`, the references, `weights`, `bounds`, `model`, `disturbance`, `N` and `dt_s`, and compare
+//! its optimum with `converged`.
+
+#![warn(missing_docs)]
+
+pub mod controller;
+pub mod dump;
+pub mod fallback;
+pub mod ocp;
+pub mod ports;
+pub mod qp;
+pub mod rk4;
+pub mod sim;
+pub mod solver;
+pub mod summary;

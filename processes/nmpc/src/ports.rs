@@ -1,0 +1,193 @@
+//! The NMPC's adapter to the bus.
+//!
+//! Reads: own-ship state (newest), guidance, disturbance estimate and the baseline's command
+//! (in lockstep the newest of ticks before the current one, so every run reads the same
+//! samples). Writes, once per sample: the command (only with `--in-charge`), the plan and the
+//! status. While the baseline is in charge it also forwards each new baseline command as it
+//! arrives (at the baseline's rate, not only at its own).
+
+use crate::controller::{Inputs, NmpcController};
+use fairway_scenario::{ClockMode, Scenario};
+use fairway_transport::health::HealthReporter;
+use fairway_transport::lockstep::LockstepParticipant;
+use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::{
+    services, ClockTick, ControlCommand, ControllerKind, DisturbanceEstimate, GuidanceReference,
+    HealthState, NmpcPlan, NmpcStatus, ProcessRole, SampleHeader, VesselStateSample,
+    TICK_FLAG_FINAL,
+};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Peer subscribers keep two samples: `latest_before` needs the two newest.
+const PEER_BUFFER: usize = 2;
+
+/// The NMPC's ports.
+pub struct NmpcPorts {
+    bus: Bus,
+    state: Sub<VesselStateSample>,
+    guidance: Sub<GuidanceReference>,
+    disturbance: Sub<DisturbanceEstimate>,
+    baseline: Sub<ControlCommand>,
+    command: Option<Pub<ControlCommand>>,
+    plan: Pub<NmpcPlan>,
+    status: Pub<NmpcStatus>,
+    last_forwarded: Option<(u64, u64)>,
+}
+
+impl NmpcPorts {
+    /// `in_charge`: publish commands on the service the plant applies; otherwise run in shadow
+    /// (plan and status only).
+    ///
+    /// # Errors
+    /// [`BusError`].
+    pub fn open(prefix: &str, in_charge: bool) -> Result<Self, BusError> {
+        let bus = Bus::new(ProcessRole::Nmpc, prefix)?;
+        Ok(Self {
+            state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
+            guidance: bus.subscriber(services::GUIDANCE, PEER_BUFFER)?,
+            disturbance: bus.subscriber(services::DISTURBANCE, PEER_BUFFER)?,
+            baseline: bus.subscriber(services::CONTROL_BASELINE, PEER_BUFFER)?,
+            command: if in_charge {
+                Some(bus.publisher(services::CONTROL_COMMAND)?)
+            } else {
+                None
+            },
+            plan: bus.publisher(services::NMPC_PLAN)?,
+            status: bus.publisher(services::NMPC_STATUS)?,
+            last_forwarded: None,
+            bus,
+        })
+    }
+
+    /// Newest peer sample: of a tick before `tick` in lockstep, the newest in realtime.
+    fn peer<T: fairway_transport::Wire>(
+        sub: &mut Sub<T>,
+        tick: Option<u64>,
+    ) -> Result<Option<(SampleHeader, T)>, BusError> {
+        match tick {
+            Some(t) => sub.latest_before(t),
+            None => sub.latest(),
+        }
+    }
+
+    /// One wake-up: a sample if due, else forwarding the baseline if it is in charge.
+    /// Returns the simulated time of the state it saw.
+    fn cycle(
+        &mut self,
+        ctl: &mut NmpcController,
+        health: &mut HealthReporter,
+        tick: Option<u64>,
+    ) -> Result<Option<u64>, BusError> {
+        let Some((h, state)) = self.state.latest()? else {
+            return Ok(None);
+        };
+        let guidance = Self::peer(&mut self.guidance, tick)?;
+        let disturbance = Self::peer(&mut self.disturbance, tick)?;
+        let baseline = Self::peer(&mut self.baseline, tick)?;
+        let stamp = Stamp::derived_from(&h);
+        let baseline_id = baseline.map(|(bh, _)| (bh.epoch, bh.seq));
+        if ctl.due(h.sim_time_ns) {
+            let inputs = Inputs {
+                state: Some(&state),
+                guidance: guidance.as_ref().map(|(_, g)| g),
+                disturbance: disturbance.as_ref().map(|(_, d)| d),
+                baseline: baseline.as_ref().map(|(_, b)| b),
+            };
+            let out = ctl.step(h.sim_time_ns, &inputs);
+            if out.is_none() && guidance.is_some() {
+                health.counters().samples_skipped += 1;
+            }
+            if let Some(out) = out {
+                if !out.report.applied() {
+                    health.counters().errors += 1;
+                    tracing::warn!(
+                        "solve failed at {:.2} s: {:?}",
+                        h.sim_time_ns as f64 * 1e-9,
+                        out.report.outcome
+                    );
+                }
+                health.set_state(if out.status.in_charge == ControllerKind::Pid as u32 {
+                    HealthState::Degraded
+                } else {
+                    HealthState::Running
+                });
+                if let (Some(c), Some(pubc)) = (out.command, self.command.as_mut()) {
+                    pubc.send(stamp, &c)?;
+                    if c.source == ControllerKind::Pid as u32 {
+                        self.last_forwarded = baseline_id;
+                    }
+                }
+                self.plan.send(stamp, &out.plan)?;
+                self.status.send(stamp, &out.status)?;
+            }
+        } else if let (Some((_, b)), Some(pubc)) = (baseline, self.command.as_mut()) {
+            if baseline_id != self.last_forwarded {
+                if let Some(c) = ctl.baseline_command(&b) {
+                    pubc.send(stamp, &c)?;
+                    self.last_forwarded = baseline_id;
+                }
+            }
+        }
+        Ok(Some(h.sim_time_ns))
+    }
+}
+
+/// Runs until the final tick or a stop request.
+///
+/// # Errors
+/// [`BusError`].
+pub fn run(
+    scenario: &Scenario,
+    mut ctl: NmpcController,
+    mut ports: NmpcPorts,
+    stop: &AtomicBool,
+) -> Result<(), BusError> {
+    let mut health = HealthReporter::new(&ports.bus)?;
+    health.set_state(HealthState::Running);
+    if scenario.clock.mode == ClockMode::Lockstep {
+        let mut lockstep = LockstepParticipant::new(&ports.bus)?;
+        while !stop.load(Ordering::Relaxed) {
+            let Some(tick) = lockstep.next_tick(Duration::from_millis(100))? else {
+                health.publish_if_due();
+                continue;
+            };
+            let cycle = Instant::now();
+            let last = tick.flags & TICK_FLAG_FINAL != 0;
+            if !last {
+                ports.cycle(&mut ctl, &mut health, Some(tick.tick))?;
+            }
+            lockstep.done(&tick)?;
+            health.cycle(tick.sim_time_ns, cycle.elapsed());
+            if last {
+                break;
+            }
+        }
+    } else {
+        // Realtime: wake ten times per simulated second (scaled), solve when due, and forward
+        // the baseline in between while it is in charge.
+        let mut clock: Sub<ClockTick> = ports.bus.subscriber(services::CLOCK, 1)?;
+        let period = Duration::from_secs_f64(0.1 / scenario.clock.time_scale);
+        let start = Instant::now();
+        let mut k: u32 = 0;
+        while !stop.load(Ordering::Relaxed) {
+            let cycle = Instant::now();
+            if let Some(t) = ports.cycle(&mut ctl, &mut health, None)? {
+                health.cycle(t, cycle.elapsed());
+            } else {
+                health.publish_if_due();
+            }
+            if matches!(clock.latest()?, Some((_, t)) if t.flags & TICK_FLAG_FINAL != 0) {
+                break;
+            }
+            k += 1;
+            let due = start + period * k;
+            if let Some(left) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(left);
+            }
+        }
+    }
+    health.set_state(HealthState::Stopping);
+    health.publish_if_due();
+    Ok(())
+}
