@@ -22,6 +22,7 @@
 
 pub mod cleanup;
 pub mod cli;
+pub mod driver;
 pub mod health;
 pub mod lockstep;
 pub mod shutdown;

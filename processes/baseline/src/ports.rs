@@ -2,15 +2,12 @@
 
 use crate::Baseline;
 use fairway_scenario::{ClockMode, Scenario};
+use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
-use fairway_transport::lockstep::LockstepParticipant;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
-use fairway_types::{
-    services, ClockTick, ControlCommand, GuidanceReference, HealthState, ProcessRole,
-    VesselStateSample, TICK_FLAG_FINAL,
-};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use fairway_types::{services, ControlCommand, GuidanceReference, ProcessRole, VesselStateSample};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 /// The baseline's ports.
 pub struct BaselinePorts {
@@ -112,51 +109,14 @@ pub fn run(
     mut ports: BaselinePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let mut health = HealthReporter::new(&ports.bus)?;
-    health.set_state(HealthState::Running);
-    if scenario.clock.mode == ClockMode::Lockstep {
-        let mut lockstep = LockstepParticipant::new(&ports.bus)?;
-        while !stop.load(Ordering::Relaxed) {
-            let Some(tick) = lockstep.next_tick(Duration::from_millis(100))? else {
-                health.publish_if_due();
-                continue;
-            };
-            let cycle = Instant::now();
-            let last = tick.flags & TICK_FLAG_FINAL != 0;
-            if !last {
-                ports.control(&mut ctl, &mut health, Some(tick.tick))?;
-            }
-            lockstep.done(&tick)?;
-            health.cycle(tick.sim_time_ns, cycle.elapsed());
-            if last {
-                break;
-            }
-        }
+    let pace = if scenario.clock.mode == ClockMode::Lockstep {
+        Pace::Lockstep
     } else {
-        // Realtime: wake at the controller's own (scaled) period and use the newest state.
-        let mut clock: Sub<ClockTick> = ports.bus.subscriber(services::CLOCK, 1)?;
-        let period =
-            Duration::from_secs_f64(1.0 / scenario.controller.rate_hz / scenario.clock.time_scale);
-        let start = Instant::now();
-        let mut k: u32 = 0;
-        while !stop.load(Ordering::Relaxed) {
-            let cycle = Instant::now();
-            if let Some(t) = ports.control(&mut ctl, &mut health, None)? {
-                health.cycle(t, cycle.elapsed());
-            } else {
-                health.publish_if_due();
-            }
-            if matches!(clock.latest()?, Some((_, t)) if t.flags & TICK_FLAG_FINAL != 0) {
-                break;
-            }
-            k += 1;
-            let due = start + period * k;
-            if let Some(left) = due.checked_duration_since(Instant::now()) {
-                std::thread::sleep(left);
-            }
-        }
-    }
-    health.set_state(HealthState::Stopping);
-    health.publish_if_due();
-    Ok(())
+        // The controller's own (scaled) period; each wake uses the newest state.
+        Pace::Realtime(Duration::from_secs_f64(
+            1.0 / scenario.controller.rate_hz / scenario.clock.time_scale,
+        ))
+    };
+    PeriodicDriver::new(&ports.bus, pace)?
+        .run(stop, |tick, health| ports.control(&mut ctl, health, tick))
 }

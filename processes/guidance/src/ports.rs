@@ -8,15 +8,15 @@ use crate::{Guidance, GuidanceParams, Mode, OwnShip, Track};
 use fairway_model::geometry::rotate_body_to_ned;
 use fairway_model::los::LosGuidance;
 use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
+use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
-use fairway_transport::lockstep::LockstepParticipant;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
 use fairway_types::{
-    services, ClockTick, GuidanceMode, GuidanceReference, HealthState, ProcessRole, SampleHeader,
-    TargetShips, VesselStateSample, TICK_FLAG_FINAL,
+    services, GuidanceMode, GuidanceReference, ProcessRole, SampleHeader, TargetShips,
+    VesselStateSample,
 };
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 /// Guidance parameters of a scenario's `[guidance]`.
 pub fn params(c: &GuidanceConfig) -> GuidanceParams {
@@ -210,48 +210,14 @@ pub fn run(
     mut ports: GuidancePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let mut health = HealthReporter::new(&ports.bus)?;
-    health.set_state(HealthState::Running);
-    if scenario.clock.mode == ClockMode::Lockstep {
-        let mut lockstep = LockstepParticipant::new(&ports.bus)?;
-        while !stop.load(Ordering::Relaxed) {
-            let Some(tick) = lockstep.next_tick(Duration::from_millis(100))? else {
-                health.publish_if_due();
-                continue;
-            };
-            let cycle = Instant::now();
-            let last = tick.flags & TICK_FLAG_FINAL != 0;
-            if !last {
-                ports.step(&mut node, &mut health)?;
-            }
-            lockstep.done(&tick)?;
-            health.cycle(tick.sim_time_ns, cycle.elapsed());
-            if last {
-                break;
-            }
-        }
+    let pace = if scenario.clock.mode == ClockMode::Lockstep {
+        Pace::Lockstep
     } else {
-        let mut clock: Sub<ClockTick> = ports.bus.subscriber(services::CLOCK, 1)?;
-        let period =
-            Duration::from_secs_f64(1.0 / scenario.guidance.rate_hz / scenario.clock.time_scale);
-        let start = Instant::now();
-        let mut k: u32 = 0;
-        while !stop.load(Ordering::Relaxed) {
-            let cycle = Instant::now();
-            match ports.step(&mut node, &mut health)? {
-                Some(h) => health.cycle(h.sim_time_ns, cycle.elapsed()),
-                None => health.publish_if_due(),
-            }
-            if matches!(clock.latest()?, Some((_, t)) if t.flags & TICK_FLAG_FINAL != 0) {
-                break;
-            }
-            k += 1;
-            if let Some(left) = (start + period * k).checked_duration_since(Instant::now()) {
-                std::thread::sleep(left);
-            }
-        }
-    }
-    health.set_state(HealthState::Stopping);
-    health.publish_if_due();
-    Ok(())
+        Pace::Realtime(Duration::from_secs_f64(
+            1.0 / scenario.guidance.rate_hz / scenario.clock.time_scale,
+        ))
+    };
+    PeriodicDriver::new(&ports.bus, pace)?.run(stop, |_, health| {
+        Ok(ports.step(&mut node, health)?.map(|h| h.sim_time_ns))
+    })
 }
