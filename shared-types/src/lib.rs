@@ -134,6 +134,25 @@ pub struct VesselStateSample {
     pub speed_over_ground_mps: f64,
 }
 
+impl VesselStateSample {
+    /// Whether every field is a finite number (a sample that is not is malformed: consumers
+    /// count and skip it).
+    pub fn is_finite(&self) -> bool {
+        [
+            self.north_m,
+            self.east_m,
+            self.heading_rad,
+            self.surge_mps,
+            self.sway_mps,
+            self.yaw_rate_radps,
+            self.course_rad,
+            self.speed_over_ground_mps,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
 /// A force/moment triple in the body frame.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]

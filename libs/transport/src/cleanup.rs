@@ -30,26 +30,6 @@ pub fn remove_dead_nodes(prefix: &str) -> Result<usize, BusError> {
     Ok(removed)
 }
 
-/// Counts the nodes of the run `prefix` that are still alive.
-///
-/// # Errors
-/// As [`remove_dead_nodes`].
-pub fn alive_nodes(prefix: &str) -> Result<usize, BusError> {
-    let config = config_for_prefix(prefix)?;
-    let mut alive = 0;
-    Node::<Ipc>::list(&config, |state| {
-        if let NodeState::Alive(_) = state {
-            alive += 1;
-        }
-        CallbackProgression::Continue
-    })
-    .map_err(|e| BusError::Node {
-        name: "(list)".into(),
-        detail: format!("{e:?}"),
-    })?;
-    Ok(alive)
-}
-
 /// Every file under iceoryx2's directories whose name starts with `prefix`.
 pub fn leftover_files(prefix: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();

@@ -18,6 +18,18 @@ pub enum Pace {
     Realtime(Duration),
 }
 
+impl Pace {
+    /// Lockstep, or realtime at `rate_hz` of simulated time on a clock running `time_scale`
+    /// times faster than the wall.
+    pub fn for_rate(lockstep: bool, rate_hz: f64, time_scale: f64) -> Self {
+        if lockstep {
+            Self::Lockstep
+        } else {
+            Self::Realtime(Duration::from_secs_f64(1.0 / rate_hz / time_scale))
+        }
+    }
+}
+
 /// The schedule and health reporting of one periodic participant.
 pub struct PeriodicDriver {
     health: HealthReporter,

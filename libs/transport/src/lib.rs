@@ -442,20 +442,10 @@ impl<T: Wire> Sub<T> {
             .find(|(h, _)| h.tick < tick))
     }
 
-    /// The newest sample received so far, without receiving.
-    pub fn last(&self) -> Option<(SampleHeader, T)> {
-        self.latest
-    }
-
     /// Blocks until a publisher notifies or `timeout` passes; true when woken by an event.
     /// Consumes the pending notifications (the samples stay buffered).
     pub fn wait(&self, timeout: Duration) -> bool {
         matches!(self.listener.timed_wait(|_| {}, timeout), Ok(n) if n > 0)
-    }
-
-    /// Consumes pending notifications without blocking; true when there were any.
-    pub fn take_notifications(&self) -> bool {
-        matches!(self.listener.try_wait(|_| {}), Ok(n) if n > 0)
     }
 
     /// The service this subscriber reads.

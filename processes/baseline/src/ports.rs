@@ -7,7 +7,6 @@ use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
 use fairway_types::{services, ControlCommand, GuidanceReference, ProcessRole, VesselStateSample};
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 /// The baseline's ports.
 pub struct BaselinePorts {
@@ -62,17 +61,7 @@ impl BaselinePorts {
         if !ctl.due(h.sim_time_ns) {
             return Ok(Some(h.sim_time_ns));
         }
-        let finite = [
-            state.north_m,
-            state.east_m,
-            state.heading_rad,
-            state.surge_mps,
-            state.sway_mps,
-            state.yaw_rate_radps,
-        ]
-        .iter()
-        .all(|v| v.is_finite());
-        if !finite {
+        if !state.is_finite() {
             health.counters().samples_skipped += 1;
             tracing::warn!("skipped a non-finite state (seq {})", h.seq);
             return Ok(Some(h.sim_time_ns));
@@ -109,14 +98,12 @@ pub fn run(
     mut ports: BaselinePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let pace = if scenario.clock.mode == ClockMode::Lockstep {
-        Pace::Lockstep
-    } else {
-        // The controller's own (scaled) period; each wake uses the newest state.
-        Pace::Realtime(Duration::from_secs_f64(
-            1.0 / scenario.controller.rate_hz / scenario.clock.time_scale,
-        ))
-    };
+    // Realtime: the controller's own period; each wake uses the newest state.
+    let pace = Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        scenario.controller.rate_hz,
+        scenario.clock.time_scale,
+    );
     PeriodicDriver::new(&ports.bus, pace)?
         .run(stop, |tick, health| ports.control(&mut ctl, health, tick))
 }

@@ -16,7 +16,6 @@ use fairway_types::{
     VesselStateSample,
 };
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 /// Guidance parameters of a scenario's `[guidance]`.
 pub fn params(c: &GuidanceConfig) -> GuidanceParams {
@@ -187,10 +186,7 @@ impl GuidancePorts {
             return Ok(Some(h));
         }
         let targets = self.targets.latest()?.map(|(_, t)| t).unwrap_or_default();
-        let finite = [s.north_m, s.east_m, s.heading_rad, s.surge_mps, s.sway_mps]
-            .iter()
-            .all(|v| v.is_finite());
-        if !finite {
+        if !s.is_finite() {
             health.counters().samples_skipped += 1;
             return Ok(Some(h));
         }
@@ -210,13 +206,11 @@ pub fn run(
     mut ports: GuidancePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let pace = if scenario.clock.mode == ClockMode::Lockstep {
-        Pace::Lockstep
-    } else {
-        Pace::Realtime(Duration::from_secs_f64(
-            1.0 / scenario.guidance.rate_hz / scenario.clock.time_scale,
-        ))
-    };
+    let pace = Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        scenario.guidance.rate_hz,
+        scenario.clock.time_scale,
+    );
     PeriodicDriver::new(&ports.bus, pace)?.run(stop, |_, health| {
         Ok(ports.step(&mut node, health)?.map(|h| h.sim_time_ns))
     })

@@ -16,7 +16,6 @@ use fairway_types::{
     NmpcPlan, NmpcStatus, ProcessRole, SampleHeader, VesselStateSample,
 };
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 /// Peer subscribers keep two samples: `latest_before` needs the two newest.
 const PEER_BUFFER: usize = 2;
@@ -142,13 +141,13 @@ pub fn run(
     mut ports: NmpcPorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let pace = if scenario.clock.mode == ClockMode::Lockstep {
-        Pace::Lockstep
-    } else {
-        // Realtime: wake ten times per simulated second (scaled), solve when due, and forward
-        // the baseline in between while it is in charge.
-        Pace::Realtime(Duration::from_secs_f64(0.1 / scenario.clock.time_scale))
-    };
+    // Realtime: wake ten times per simulated second, solve when due, and forward the
+    // baseline in between while it is in charge.
+    let pace = Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        10.0,
+        scenario.clock.time_scale,
+    );
     PeriodicDriver::new(&ports.bus, pace)?
         .run(stop, |tick, health| ports.cycle(&mut ctl, health, tick))
 }

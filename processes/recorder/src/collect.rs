@@ -139,11 +139,6 @@ impl Collector {
         self.estimates.insert(tick, *e);
     }
 
-    /// Health per process.
-    pub fn health(&self) -> &BTreeMap<&'static str, ProcessHealth> {
-        &self.health
-    }
-
     /// Ends the run.
     pub fn finish(
         mut self,

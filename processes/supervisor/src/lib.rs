@@ -13,7 +13,7 @@
 
 pub mod progress;
 
-use fairway_scenario::{ClockMode, ControllerName, Scenario};
+use fairway_scenario::{ControllerName, Scenario};
 use fairway_types::ProcessRole;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -41,8 +41,6 @@ pub struct RunPlan {
     pub scenario_file: PathBuf,
     /// Processes, in start order.
     pub processes: Vec<ProcessSpec>,
-    /// Clock mode.
-    pub clock: ClockMode,
 }
 
 /// A fresh prefix: unique per supervisor process and start time.
@@ -102,7 +100,6 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
         out_dir: out_dir.to_path_buf(),
         scenario_file,
         processes,
-        clock: scenario.clock.mode,
     }
 }
 
