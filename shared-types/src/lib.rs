@@ -564,6 +564,299 @@ pub struct NmpcStatus {
     pub reserved: u32,
 }
 
+/// Maximum detections in one [`RadarScan`].
+pub const MAX_RADAR_DETECTIONS: usize = 32;
+/// Maximum reports in one [`AisReports`] sample.
+pub const MAX_AIS_REPORTS: usize = 16;
+/// Maximum tracks in a [`TrackList`] (and encounters in a [`ColregStatus`]).
+pub const MAX_TRACKS: usize = 32;
+/// Maximum points in a [`GroundingPoints`] sample.
+pub const MAX_GROUNDING_POINTS: usize = 8;
+
+/// One radar plot, already in the NED frame (position noise included, identity unknown).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::RadarDetection/v1")]
+pub struct RadarDetection {
+    /// North position \[m\].
+    pub north_m: f64,
+    /// East position \[m\].
+    pub east_m: f64,
+}
+
+/// One radar scan (`fairway/sensors/radar`): every plot of one antenna revolution.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::RadarScan/v1")]
+pub struct RadarScan {
+    /// Own-ship North position when the scan was taken \[m\].
+    pub own_north_m: f64,
+    /// Own-ship East position when the scan was taken \[m\].
+    pub own_east_m: f64,
+    /// Instrumented range \[m\].
+    pub range_max_m: f64,
+    /// Nominal position variance per axis \[m^2\].
+    pub position_var_m2: f64,
+    /// Number of valid entries in `detections`.
+    pub count: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// The plots; entries at `count..` are zero.
+    pub detections: [RadarDetection; MAX_RADAR_DETECTIONS],
+}
+
+impl RadarScan {
+    /// The valid entries.
+    pub fn valid(&self) -> &[RadarDetection] {
+        &self.detections[..(self.count as usize).min(MAX_RADAR_DETECTIONS)]
+    }
+}
+
+/// AIS equipment class.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AisClass {
+    /// Class A (SOLAS ships; messages 1, 2, 3).
+    A = 1,
+    /// Class B (messages 18, 19).
+    B = 2,
+}
+
+/// One decoded AIS position report, projected to the scenario's NED frame.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::AisReport/v1")]
+pub struct AisReport {
+    /// MMSI (the scenario id for simulated targets).
+    pub mmsi: u32,
+    /// [`AisClass`] as `u32`.
+    pub class: u32,
+    /// Simulated (mission) time the position refers to \[ns\].
+    pub position_time_ns: u64,
+    /// North position \[m\].
+    pub north_m: f64,
+    /// East position \[m\].
+    pub east_m: f64,
+    /// Speed over ground \[m/s\].
+    pub sog_mps: f64,
+    /// Course over ground, clockwise from North \[rad\].
+    pub cog_rad: f64,
+    /// True heading \[rad\]; NaN when not available.
+    pub heading_rad: f64,
+    /// Length overall \[m\]; 0 when unknown.
+    pub length_m: f64,
+}
+
+/// AIS reports received since the previous sample (`fairway/sensors/ais`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::AisReports/v1")]
+pub struct AisReports {
+    /// Number of valid entries in `reports`.
+    pub count: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// The reports; entries at `count..` are zero.
+    pub reports: [AisReport; MAX_AIS_REPORTS],
+}
+
+impl AisReports {
+    /// The valid entries.
+    pub fn valid(&self) -> &[AisReport] {
+        &self.reports[..(self.count as usize).min(MAX_AIS_REPORTS)]
+    }
+}
+
+/// Bit flags of [`Track::sources`].
+pub const TRACK_SOURCE_RADAR: u32 = 1;
+/// See [`TRACK_SOURCE_RADAR`].
+pub const TRACK_SOURCE_AIS: u32 = 2;
+
+/// Track status.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrackStatus {
+    /// Not yet confirmed by enough updates; consumers should not act on it.
+    Tentative = 0,
+    /// Confirmed.
+    Confirmed = 1,
+    /// Not updated for a while: predicted only, about to be dropped.
+    Coasting = 2,
+}
+
+/// One target track: constant-velocity Kalman filter state on (N, E, V_N, V_E).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::Track/v1")]
+pub struct Track {
+    /// Track id, unique within a tracker start.
+    pub id: u32,
+    /// MMSI once AIS has identified the track, else 0.
+    pub mmsi: u32,
+    /// [`TRACK_SOURCE_RADAR`] | [`TRACK_SOURCE_AIS`]: sources that have updated it.
+    pub sources: u32,
+    /// [`TrackStatus`] as `u32`.
+    pub status: u32,
+    /// North position \[m\].
+    pub north_m: f64,
+    /// East position \[m\].
+    pub east_m: f64,
+    /// North velocity \[m/s\].
+    pub vel_north_mps: f64,
+    /// East velocity \[m/s\].
+    pub vel_east_mps: f64,
+    /// Position covariance (NN, NE, EE) \[m^2\].
+    pub cov_position_m2: [f64; 3],
+    /// Velocity covariance (NN, NE, EE) \[m^2/s^2\].
+    pub cov_velocity_m2ps2: [f64; 3],
+    /// Position-velocity cross covariance (N-VN, N-VE, E-VN, E-VE) \[m^2/s\].
+    pub cov_cross_m2ps: [f64; 4],
+    /// Time since the track was created \[s\].
+    pub age_s: f64,
+    /// Time since the last measurement update \[s\].
+    pub since_update_s: f64,
+    /// Length overall from AIS \[m\]; 0 when unknown.
+    pub length_m: f64,
+}
+
+/// The tracker's output (`fairway/tracks`): a fixed-capacity list, the first `count` valid.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::TrackList/v1")]
+pub struct TrackList {
+    /// Number of valid entries in `tracks`.
+    pub count: u32,
+    /// Tracks dropped since start because the list was full.
+    pub overflow_total: u32,
+    /// The tracks; entries at `count..` are zero.
+    pub tracks: [Track; MAX_TRACKS],
+}
+
+impl TrackList {
+    /// The valid entries.
+    pub fn valid(&self) -> &[Track] {
+        &self.tracks[..(self.count as usize).min(MAX_TRACKS)]
+    }
+}
+
+/// A point on a hazard boundary.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::GroundingPoint/v1")]
+pub struct GroundingPoint {
+    /// North position \[m\].
+    pub north_m: f64,
+    /// East position \[m\].
+    pub east_m: f64,
+    /// Distance from the queried position \[m\].
+    pub distance_m: f64,
+}
+
+/// The closest grounding points to the own ship (`fairway/hazards`), nearest first, from
+/// distinct hazards, within the configured radius.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::GroundingPoints/v1")]
+pub struct GroundingPoints {
+    /// Own-ship North position the query was made from \[m\].
+    pub own_north_m: f64,
+    /// Own-ship East position the query was made from \[m\].
+    pub own_east_m: f64,
+    /// Safety depth the hazards were built for \[m\].
+    pub safety_depth_m: f64,
+    /// Search radius \[m\].
+    pub radius_m: f64,
+    /// Number of valid entries in `points`.
+    pub count: u32,
+    /// 1 when the queried position is inside a hazard (aground).
+    pub inside_hazard: u32,
+    /// The points; entries at `count..` are zero.
+    pub points: [GroundingPoint; MAX_GROUNDING_POINTS],
+}
+
+impl GroundingPoints {
+    /// The valid entries.
+    pub fn valid(&self) -> &[GroundingPoint] {
+        &self.points[..(self.count as usize).min(MAX_GROUNDING_POINTS)]
+    }
+}
+
+/// COLREG situation of an encounter, from the own ship's point of view (method.md section 9).
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColregSituation {
+    /// Not classified (out of range, or the pair has passed).
+    None = 0,
+    /// Rule 14.
+    HeadOn = 1,
+    /// Rule 13, the own ship overtakes.
+    Overtaking = 2,
+    /// Rule 13, the own ship is overtaken.
+    BeingOvertaken = 3,
+    /// Rule 15, target on the starboard side: give way.
+    CrossingGiveWay = 4,
+    /// Rule 15/17, target on the port side: stand on.
+    CrossingStandOn = 5,
+}
+
+/// The own ship's role in an encounter.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColregRole {
+    /// No role (no situation).
+    None = 0,
+    /// Keep out of the way.
+    GiveWay = 1,
+    /// Keep course and speed until the other ship is not acting.
+    StandOn = 2,
+}
+
+/// One encounter as guidance sees it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::ColregEncounter/v1")]
+pub struct ColregEncounter {
+    /// Track id.
+    pub track_id: u32,
+    /// MMSI of the track, 0 when unknown.
+    pub mmsi: u32,
+    /// [`ColregSituation`] as `u32`.
+    pub situation: u32,
+    /// [`ColregRole`] as `u32`.
+    pub role: u32,
+    /// 1 when this target's field acts on the reference now.
+    pub acting: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// Present range \[m\].
+    pub range_m: f64,
+    /// Predicted closest approach under constant velocities \[m\].
+    pub dcpa_m: f64,
+    /// Time to that closest approach (negative once past) \[s\].
+    pub tcpa_s: f64,
+}
+
+/// COLREG classification of every track (`fairway/guidance/colregs`), published with each
+/// guidance reference.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[type_name("fairway::ColregStatus/v1")]
+pub struct ColregStatus {
+    /// Number of valid entries in `encounters`.
+    pub count: u32,
+    /// Reserved, zero.
+    pub reserved: u32,
+    /// The encounters; entries at `count..` are zero.
+    pub encounters: [ColregEncounter; MAX_TRACKS],
+}
+
+impl ColregStatus {
+    /// The valid entries.
+    pub fn valid(&self) -> &[ColregEncounter] {
+        &self.encounters[..(self.count as usize).min(MAX_TRACKS)]
+    }
+}
+
 // Layout guards: a change here must come with a bump of the type's `/vN`.
 const _: () = assert!(core::mem::size_of::<SampleHeader>() == 64);
 const _: () = assert!(core::mem::size_of::<VesselStateSample>() == 64);
@@ -581,6 +874,14 @@ const _: () = assert!(core::mem::size_of::<DisturbanceEstimate>() == 32);
 const _: () = assert!(core::mem::size_of::<PlanPoint>() == 64);
 const _: () = assert!(core::mem::size_of::<NmpcPlan>() == 16 + 64 * (MAX_HORIZON + 1));
 const _: () = assert!(core::mem::size_of::<NmpcStatus>() == 56);
+const _: () = assert!(core::mem::size_of::<RadarScan>() == 40 + 16 * MAX_RADAR_DETECTIONS);
+const _: () = assert!(core::mem::size_of::<AisReport>() == 64);
+const _: () = assert!(core::mem::size_of::<AisReports>() == 8 + 64 * MAX_AIS_REPORTS);
+const _: () = assert!(core::mem::size_of::<Track>() == 152);
+const _: () = assert!(core::mem::size_of::<TrackList>() == 8 + 152 * MAX_TRACKS);
+const _: () = assert!(core::mem::size_of::<GroundingPoints>() == 40 + 24 * MAX_GROUNDING_POINTS);
+const _: () = assert!(core::mem::size_of::<ColregEncounter>() == 48);
+const _: () = assert!(core::mem::size_of::<ColregStatus>() == 8 + 48 * MAX_TRACKS);
 const _: () = assert!(core::mem::align_of::<SampleHeader>() == 8);
 const _: () = assert!(core::mem::align_of::<TargetShips>() == 8);
 

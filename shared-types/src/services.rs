@@ -67,6 +67,16 @@ pub const DISTURBANCE: ServiceSpec = single("fairway/disturbance");
 pub const NMPC_STATUS: ServiceSpec = single("fairway/nmpc/status");
 /// NMPC predicted trajectory; NMPC -> recorder.
 pub const NMPC_PLAN: ServiceSpec = single("fairway/nmpc/plan");
+/// Radar scans; plant (radar model) or bridge -> tracking, recorder.
+pub const RADAR: ServiceSpec = single("fairway/sensors/radar");
+/// AIS position reports; plant (AIS model) or bridge -> tracking, recorder.
+pub const AIS: ServiceSpec = single("fairway/sensors/ais");
+/// Target tracks; tracking -> guidance, recorder.
+pub const TRACKS: ServiceSpec = single("fairway/tracks");
+/// Closest grounding points; tracking (chart lookup) -> guidance, recorder.
+pub const HAZARDS: ServiceSpec = single("fairway/hazards");
+/// COLREG classification per track; guidance -> recorder.
+pub const COLREGS: ServiceSpec = single("fairway/guidance/colregs");
 /// Heartbeats; every process -> supervisor, recorder.
 pub const HEALTH: ServiceSpec = ServiceSpec {
     name: "fairway/health",
@@ -76,7 +86,7 @@ pub const HEALTH: ServiceSpec = ServiceSpec {
 };
 
 /// Every service, in the canonical order the recorder writes them.
-pub const ALL: [ServiceSpec; 14] = [
+pub const ALL: [ServiceSpec; 19] = [
     CLOCK,
     CLOCK_DONE,
     OWNSHIP_STATE,
@@ -90,5 +100,10 @@ pub const ALL: [ServiceSpec; 14] = [
     DISTURBANCE,
     NMPC_STATUS,
     NMPC_PLAN,
+    RADAR,
+    AIS,
+    TRACKS,
+    HAZARDS,
+    COLREGS,
     HEALTH,
 ];

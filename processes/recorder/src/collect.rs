@@ -3,8 +3,8 @@
 use crate::run_data::{OwnSample, RefSample, RunData, TargetSample, TargetTrack};
 use fairway_scenario::Scenario;
 use fairway_types::{
-    ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole, TargetShips,
-    TrueDisturbance, VesselStateSample,
+    ColregStatus, ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole,
+    TargetShips, TrackList, TrueDisturbance, VesselStateSample,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -35,6 +35,10 @@ pub struct Collector {
     pub estimates: BTreeMap<u64, DisturbanceEstimate>,
     /// True disturbance by tick.
     pub true_disturbance: BTreeMap<u64, TrueDisturbance>,
+    /// Tracker outputs with their simulated time \[ns\], in order.
+    pub track_lists: Vec<(u64, TrackList)>,
+    /// Guidance's COLREG classifications with their simulated time \[ns\], in order.
+    pub colreg_status: Vec<(u64, ColregStatus)>,
 }
 
 impl Collector {
@@ -69,6 +73,8 @@ impl Collector {
             nmpc: Vec::new(),
             estimates: BTreeMap::new(),
             true_disturbance: BTreeMap::new(),
+            track_lists: Vec::new(),
+            colreg_status: Vec::new(),
         }
     }
 
@@ -137,6 +143,16 @@ impl Collector {
     /// An observer estimate of `tick`.
     pub fn estimate(&mut self, tick: u64, e: &DisturbanceEstimate) {
         self.estimates.insert(tick, *e);
+    }
+
+    /// A track list at `sim_time_ns`.
+    pub fn tracks(&mut self, sim_time_ns: u64, t: &TrackList) {
+        self.track_lists.push((sim_time_ns, *t));
+    }
+
+    /// A COLREG classification at `sim_time_ns`.
+    pub fn colregs(&mut self, sim_time_ns: u64, c: &ColregStatus) {
+        self.colreg_status.push((sim_time_ns, *c));
     }
 
     /// Ends the run.

@@ -42,7 +42,7 @@ struct Topic<T: Wire> {
 
 /// The services the log holds, in canonical order (heartbeats and lockstep acknowledgements are
 /// wall-clock driven and would make the log nondeterministic: they go to the summary instead).
-fn logged_services() -> [ServiceSpec; 12] {
+fn logged_services() -> [ServiceSpec; 17] {
     [
         services::CLOCK,
         services::OWNSHIP_STATE,
@@ -56,6 +56,11 @@ fn logged_services() -> [ServiceSpec; 12] {
         services::DISTURBANCE,
         services::NMPC_STATUS,
         services::NMPC_PLAN,
+        services::RADAR,
+        services::AIS,
+        services::TRACKS,
+        services::HAZARDS,
+        services::COLREGS,
     ]
 }
 
@@ -77,6 +82,11 @@ fn topic_defs() -> Vec<TopicDef> {
         def::<DisturbanceEstimate>(s[9]),
         def::<NmpcStatus>(s[10]),
         def::<NmpcPlan>(s[11]),
+        def::<RadarScan>(s[12]),
+        def::<AisReports>(s[13]),
+        def::<TrackList>(s[14]),
+        def::<GroundingPoints>(s[15]),
+        def::<ColregStatus>(s[16]),
     ]
 }
 
@@ -130,6 +140,11 @@ pub struct RecorderPorts {
     estimate: Topic<DisturbanceEstimate>,
     nmpc_status: Topic<NmpcStatus>,
     nmpc_plan: Topic<NmpcPlan>,
+    radar: Topic<RadarScan>,
+    ais: Topic<AisReports>,
+    tracks: Topic<TrackList>,
+    hazards: Topic<GroundingPoints>,
+    colregs: Topic<ColregStatus>,
     health: Sub<Heartbeat>,
 }
 
@@ -152,6 +167,11 @@ impl RecorderPorts {
             estimate: Topic::open(&bus, 9)?,
             nmpc_status: Topic::open(&bus, 10)?,
             nmpc_plan: Topic::open(&bus, 11)?,
+            radar: Topic::open(&bus, 12)?,
+            ais: Topic::open(&bus, 13)?,
+            tracks: Topic::open(&bus, 14)?,
+            hazards: Topic::open(&bus, 15)?,
+            colregs: Topic::open(&bus, 16)?,
             health: bus.subscriber(services::HEALTH, RECORDER_BUFFER)?,
             bus,
         })
@@ -173,6 +193,13 @@ impl RecorderPorts {
         self.estimate.drain(orderer, |h, v| c.estimate(h.tick, v))?;
         self.nmpc_status.drain(orderer, |_, v| c.nmpc.push(*v))?;
         self.nmpc_plan.drain(orderer, |_, _| {})?;
+        self.radar.drain(orderer, |_, _| {})?;
+        self.ais.drain(orderer, |_, _| {})?;
+        self.tracks
+            .drain(orderer, |h, v| c.tracks(h.sim_time_ns, v))?;
+        self.hazards.drain(orderer, |_, _| {})?;
+        self.colregs
+            .drain(orderer, |h, v| c.colregs(h.sim_time_ns, v))?;
         self.health.drain(|_, h| c.heartbeat(h))?;
         Ok(())
     }
