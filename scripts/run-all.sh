@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-scenario=config/scenarios/head-on.toml
+scenario=config/scenarios/archipelago.toml
 args=()
 while [ $# -gt 0 ]; do
   case "$1" in

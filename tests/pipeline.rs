@@ -195,7 +195,7 @@ fn interrupt_stops_every_process_and_leaves_nothing_behind() {
     let mut child = std::process::Command::new(fairway_e2e::bin_dir().join("fairway-supervisor"))
         .args([
             "--scenario",
-            &scenario("head-on.toml"),
+            &scenario("archipelago.toml"),
             "--out",
             &out.display().to_string(),
         ])
@@ -299,12 +299,30 @@ fn nmpc_lockstep_runs_are_deterministic_but_for_solve_times() {
     }
 }
 
+/// The summary's `colregs` entry of target `id` with `situation`.
+fn colreg_entry<'a>(s: &'a serde_json::Value, id: u64, situation: &str) -> &'a serde_json::Value {
+    s["colregs"]
+        .as_array()
+        .and_then(|c| {
+            c.iter()
+                .find(|e| e["id"] == id && e["situation"] == situation)
+        })
+        .unwrap_or_else(|| panic!("no {situation} entry for target {id}: {s}"))
+}
+
 #[test]
-fn default_scenario_passes_the_head_on_target_and_reaches_the_goal() {
+fn default_scenario_gives_way_to_starboard_among_the_islets_and_reaches_the_goal() {
+    // What scripts/run-all.sh runs without arguments, on the chart shipped in config/charts.
+    let default = std::fs::read_to_string(fairway_e2e::repo_root().join("scripts/run-all.sh"))
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("scenario=").map(str::to_string))
+        .expect("run-all.sh names its default scenario");
+    assert_eq!(default, "config/scenarios/archipelago.toml");
     let out = out_dir("default");
     let r = supervisor(&[
         "--scenario",
-        &scenario("head-on.toml"),
+        &scenario("archipelago.toml"),
         "--out",
         &out.display().to_string(),
     ]);
@@ -312,12 +330,29 @@ fn default_scenario_passes_the_head_on_target_and_reaches_the_goal() {
     let s = json(&out.join("summary.json"));
     assert_eq!(s["controller"], "nmpc");
     assert_eq!(s["collision"], false, "{s}");
+    assert_eq!(s["grounded"], false, "{s}");
+    assert!(
+        s["min_grounding_distance_m"].as_f64().unwrap() > 8.45 / 2.0,
+        "{s}"
+    );
     assert_eq!(s["goal_reached"], true, "{s}");
     assert!(s["min_target_distance_m"].as_f64().unwrap() > 50.0, "{s}");
+    let e = colreg_entry(&s, 1, "crossing-give-way");
+    assert_eq!(e["role"], "give-way", "{e}");
+    assert_eq!(e["turn"], "starboard", "{e}");
+    assert!(e["first_action_s"].as_f64().is_some(), "{e}");
+    assert_eq!(e["cpa_m"], s["targets"][0]["cpa_m"], "{s}");
+    // Guidance published its classification with every reference.
+    let counts = topic_counts(&out.join("run.mcap"));
+    assert_eq!(
+        counts.get("/fairway/guidance/colregs"),
+        counts.get("/fairway/guidance"),
+        "{counts:?}"
+    );
 }
 
 #[test]
-fn anti_grounding_on_the_real_chart_reports_grounding_metrics() {
+fn anti_grounding_on_the_real_chart_passes_the_islet_at_a_margin() {
     let out = out_dir("anti-grounding");
     let r = supervisor(&[
         "--scenario",
@@ -331,6 +366,8 @@ fn anti_grounding_on_the_real_chart_reports_grounding_metrics() {
     let margin = s["min_grounding_distance_m"]
         .as_f64()
         .expect("a chart gives a number");
-    assert!(margin > 8.45 / 2.0, "{s}");
+    // Three boat lengths off the shore at the closest, and past the islet to the goal.
+    assert!(margin > 3.0 * 8.45, "{s}");
+    assert_eq!(s["goal_reached"], true, "{s}");
     assert_no_shared_memory_left(&out);
 }

@@ -15,6 +15,7 @@
 pub mod convert;
 pub mod nmpc;
 pub mod observer;
+pub mod sensors;
 
 use fairway_types::MAX_TARGETS;
 use serde::{Deserialize, Serialize};
@@ -112,6 +113,15 @@ pub struct Scenario {
     /// Disturbance observer settings (`[observer]`).
     #[serde(default)]
     pub observer: observer::ObserverConfig,
+    /// Radar model of the plant (`[radar]`).
+    #[serde(default)]
+    pub radar: sensors::RadarConfig,
+    /// AIS model of the plant (`[ais]`).
+    #[serde(default)]
+    pub ais: sensors::AisConfig,
+    /// Tracking process (`[tracking]`).
+    #[serde(default)]
+    pub tracking: sensors::TrackingConfig,
 }
 
 /// A value of a sub-section is out of range: `key` is relative to the section.
@@ -306,7 +316,8 @@ pub struct GuidanceConfig {
     pub r_grounding_m: f64,
     /// Speed near hazards u_grounding \[m/s\] (not given by the paper; default 3).
     pub u_grounding_mps: f64,
-    /// COLREG roles (beyond the paper; `false` = the paper's literal behaviour).
+    /// COLREG roles (beyond the paper; `false` = the paper's literal behaviour): stand-on
+    /// targets act late, give-way turns go to starboard, no slowdown while overtaking.
     pub colregs: bool,
     /// Give-way targets act from this range \[m\] (default 600).
     pub give_way_range_m: f64,
@@ -320,8 +331,8 @@ pub struct GuidanceConfig {
     pub predict_targets: bool,
     /// Horizon of the predictions \[s\] (default 30, the NMPC's).
     pub prediction_horizon_s: f64,
-    /// Near a hazard the path leads into, slide along it (beyond the paper; `false` = head
-    /// straight away from it as the paper does).
+    /// Near a hazard the path leads into, slide along it on one side, kept until the path
+    /// leads away (beyond the paper; `false` = head straight away from it as the paper does).
     pub slide_along_hazards: bool,
 }
 
@@ -885,6 +896,9 @@ impl Scenario {
         for (section, result) in [
             ("nmpc", self.nmpc.validate()),
             ("observer", self.observer.validate()),
+            ("radar", self.radar.validate(self.clock.plant_rate_hz)),
+            ("ais", self.ais.validate()),
+            ("tracking", self.tracking.validate(self.clock.plant_rate_hz)),
         ] {
             if let Err(e) = result {
                 return Err(v.err(&format!("{section}.{}", e.key), &e.expected, &e.found));

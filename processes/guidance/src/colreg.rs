@@ -127,8 +127,14 @@ pub struct Encounter {
     pub since_s: f64,
 }
 
-/// Latches one situation per target from the moment it comes within `range_m` until the pair
-/// has passed (closest approach behind them) and opened beyond `release_m`.
+/// A pair closing slower than this is no encounter (two ships at rest, or one waiting at its
+/// last waypoint: a tracker's velocity of a ship at rest is off by some tenths of a m/s)
+/// \[m/s\].
+pub const MIN_CLOSING_SPEED_MPS: f64 = 1.0;
+
+/// Latches one situation per target from the moment it comes within `range_m`, closing at at
+/// least [`MIN_CLOSING_SPEED_MPS`], until the pair has passed (closest approach behind them)
+/// and opened beyond `release_m`.
 #[derive(Debug, Clone, Default)]
 pub struct ColregTracker {
     encounters: BTreeMap<u32, Encounter>,
@@ -168,13 +174,14 @@ impl ColregTracker {
         ];
         let (tcpa_s, _) = cpa(rel, v_rel);
         let passed = tcpa_s <= 0.0;
+        let closing_mps = -(rel[0] * v_rel[0] + rel[1] * v_rel[1]) / dist.max(1e-9);
         match self.encounters.get(&id) {
             Some(_) if passed && dist > release_m => {
                 self.encounters.remove(&id);
                 None
             }
             Some(e) => Some(*e),
-            None if dist <= range_m && !passed => {
+            None if dist <= range_m && !passed && closing_mps >= MIN_CLOSING_SPEED_MPS => {
                 let e = Encounter {
                     situation: classify(own, target, &self.limits),
                     since_s: t_s,
@@ -255,5 +262,12 @@ mod tests {
         // Passed and opened: released.
         let behind = ship(-500.0, -400.0, 270.0, 7.0);
         assert!(tracker.update(3.0, 1, &os, &behind).is_none());
+        // Two ships all but at rest within range are no encounter.
+        let waiting = ship(800.0, 0.0, 180.0, 0.1);
+        let stopped = Kinematics {
+            speed_mps: 0.2,
+            ..os
+        };
+        assert!(tracker.update(4.0, 2, &stopped, &waiting).is_none());
     }
 }

@@ -1,13 +1,21 @@
 //! Guidance: LOS path following and the paper's artificial potential fields, turned into a
 //! heading, a speed and a weight for the controllers.
 //!
+//! Inputs per step: the LOS course and speed plan, a list of tracks (the tracker's confirmed and
+//! coasting ones) and a list of grounding points (the closest points of the nearby hazards,
+//! nearest first); guidance holds no chart of its own. Output: the reference, and per track
+//! its COLREG classification ([`EncounterStatus`]).
+//!
 //! Per step (section 3 of the paper, method.md section 3):
 //! - every track within `d_safe` repels with F_i = eta (1/rho - 1/d_safe) (q - q_i) / rho^3,
-//!   and so does the closest grounding point; F = sum F_i, alpha = atan2(F_E, F_N);
+//!   and so does every grounding point (the paper takes the closest only; the closest of
+//!   distinct nearby hazards all push, so that between two shores the boat keeps off both);
+//!   F = sum F_i, alpha = atan2(F_E, F_N);
 //! - the closest of them at distance d_min decides the mode: within `r_safety` of a track,
 //!   psi_des blends from psi_LOS towards alpha - gamma (the starboard tilt) with weight
 //!   w = 1 - d_min / r_safety, and u_des from u_sp towards u_safety = u_sp / 2; within
-//!   `r_grounding` of a hazard the same without the tilt, towards u_grounding;
+//!   `r_grounding` of the closest grounding point the same without the tilt, towards
+//!   u_grounding;
 //! - angles are blended on the circle: psi_des = psi_LOS + w wrap(target - psi_LOS);
 //! - `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, clamped to \[0, 1\]
 //!   (with eta = 1 and metres, |F| is ~1e-6 at 100 m and useless as a raw weight).
@@ -17,11 +25,21 @@
 //! - COLREG roles ([`colreg`]): a stand-on target (crossing from port, being overtaken) exerts
 //!   no field until it is within `stand_on_act_range_m` on a predicted CPA below `min_cpa_m`
 //!   (rule 17: keep course and speed until the give-way ship is not acting); a give-way target
-//!   acts from `give_way_range_m`, earlier than `r_safety`.
+//!   acts from `give_way_range_m`, earlier than `r_safety`. When the closest acting target is
+//!   one the boat gives way to, a blend that would turn it more than 90 deg to port towards
+//!   alpha - gamma turns it to starboard instead, the long way round (rules 14 and 15: a
+//!   give-way ship alters to starboard and does not cross ahead): where alpha - gamma lies
+//!   nearly opposite psi_LOS, as for a ship crossing from starboard (scenario 2), the wrap on
+//!   the circle otherwise flips between port and starboard from step to step. A stand-on
+//!   ship that must act keeps the paper's shorter way (for a ship on its port bow that is to
+//!   starboard, as rule 17(c) asks). While overtaking (rule 13) the boat keeps its speed plan
+//!   instead of slowing to u_safety: slowing would only keep it beside the target longer,
+//!   with the target's field acting all the while.
 //! - Sliding along hazards ([`GuidanceParams::slide_along_hazards`]): near a hazard the path
-//!   leads into, the heading blends towards alpha tilted by gamma to the side nearer the path
-//!   instead of straight away from it, so the boat rounds an islet instead of stalling in the
-//!   field's local minimum.
+//!   leads into, the heading blends towards alpha tilted by gamma to one side instead of
+//!   straight away from it, and that side is latched until the path leads away again
+//!   ([`slide_heading`]), so the boat rounds an islet instead of stalling in the field's local
+//!   minimum in front of it or beside it.
 //! - Predicted targets: a track exerts its field only if, under constant velocities, the pair
 //!   will come within reach at min(TCPA, `prediction_horizon_s`), and not once its closest
 //!   approach is past (the pair is opening): no manoeuvres for ships that pass wide or have
@@ -32,7 +50,7 @@
 pub mod colreg;
 pub mod ports;
 
-use colreg::{ClassifierLimits, ColregTracker, Encounter, Kinematics, Role};
+use colreg::{ClassifierLimits, ColregTracker, Kinematics, Role, Situation};
 use fairway_model::geometry::{cpa, wrap_pi};
 use serde::{Deserialize, Serialize};
 
@@ -94,10 +112,15 @@ impl Default for GuidanceParams {
 }
 
 /// A tracked ship: position (N, E) \[m\] and velocity over ground (N, E) \[m/s\].
+///
+/// Only tracks a consumer may act on reach guidance: the ports pass confirmed and coasting
+/// tracks and drop tentative ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Track {
     /// Track id.
     pub id: u32,
+    /// MMSI once AIS has identified the track, else 0.
+    pub mmsi: u32,
     /// Position \[m\].
     pub position: [f64; 2],
     /// Velocity \[m/s\].
@@ -125,6 +148,34 @@ pub enum Mode {
     AntiGrounding,
 }
 
+/// One track as guidance classified it in one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncounterStatus {
+    /// Track id.
+    pub track_id: u32,
+    /// MMSI of the track, 0 when unknown.
+    pub mmsi: u32,
+    /// The latched situation; `None` while out of `colreg_range_m`, once passed, or with
+    /// COLREG roles off.
+    pub situation: Option<Situation>,
+    /// This track's field acts on the reference now: it is active (not dropped by its role or
+    /// by prediction), within its reach, and the mode is collision avoidance.
+    pub acting: bool,
+    /// Present range \[m\].
+    pub range_m: f64,
+    /// Predicted closest approach under constant velocities \[m\].
+    pub dcpa_m: f64,
+    /// Time to that closest approach, negative once past \[s\].
+    pub tcpa_s: f64,
+}
+
+impl EncounterStatus {
+    /// The own ship's role, if there is a situation.
+    pub fn role(&self) -> Option<Role> {
+        self.situation.map(Situation::role)
+    }
+}
+
 /// One step's reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GuidanceOutput {
@@ -138,8 +189,8 @@ pub struct GuidanceOutput {
     pub d_min_m: f64,
     /// Mode in charge.
     pub mode: Mode,
-    /// The latched encounters, with whether each one's field is active.
-    pub encounters: Vec<(u32, Encounter, bool)>,
+    /// Every track given, in input order, with its classification.
+    pub encounters: Vec<EncounterStatus>,
 }
 
 /// Repulsive force of one obstacle at `q_i` on a point at `q` (zero beyond `d_safe`).
@@ -153,17 +204,30 @@ pub fn repulsive_force(q: [f64; 2], q_i: [f64; 2], eta: f64, d_safe_m: f64) -> [
     [k * d[0], k * d[1]]
 }
 
-/// The potential-field guidance with its COLREG latch.
+/// The potential-field guidance with its COLREG latch and the side it rounds a hazard on.
 #[derive(Debug, Clone, Default)]
 pub struct Guidance {
     params: GuidanceParams,
     colregs: ColregTracker,
     passed: std::collections::BTreeSet<u32>,
+    /// +1 (clockwise) or -1 while sliding round a hazard the path leads into.
+    slide_side: Option<f64>,
 }
 
 /// A passed target counts as a threat again only when its closest approach is this far ahead
-/// [s].
+/// \[s\].
 const PASSED_HYSTERESIS_S: f64 = 10.0;
+
+/// Time to the closest approach of a pair at relative position `rel` and velocity `v_rel`,
+/// negative once it is past (0 for a pair at relative rest) \[s\].
+fn signed_tcpa(rel: [f64; 2], v_rel: [f64; 2]) -> f64 {
+    let v2 = v_rel[0] * v_rel[0] + v_rel[1] * v_rel[1];
+    if v2 > 1e-12 {
+        -(rel[0] * v_rel[0] + rel[1] * v_rel[1]) / v2
+    } else {
+        0.0
+    }
+}
 
 impl Guidance {
     /// A guidance with `params`.
@@ -176,6 +240,7 @@ impl Guidance {
                 params.colreg_range_m,
                 params.r_safety_m,
             ),
+            slide_side: None,
         }
     }
 
@@ -184,8 +249,11 @@ impl Guidance {
         &self.params
     }
 
-    /// One step at `t_s`: the LOS heading and speed plan, the tracks and the closest grounding
-    /// point (if any) give the reference.
+    /// One step at `t_s`: the LOS heading and speed plan, the tracks and the grounding points
+    /// (the closest points of nearby hazards, any order) give the reference.
+    ///
+    /// Every grounding point within `d_safe` repels; the closest decides the anti-grounding
+    /// blend. Non-finite tracks or points are ignored.
     pub fn step(
         &mut self,
         t_s: f64,
@@ -193,7 +261,7 @@ impl Guidance {
         psi_los_rad: f64,
         u_sp_mps: f64,
         tracks: &[Track],
-        grounding_point: Option<[f64; 2]>,
+        grounding_points: &[[f64; 2]],
     ) -> GuidanceOutput {
         let p = self.params;
         let q = own.position;
@@ -203,9 +271,16 @@ impl Guidance {
         // reach plays the part of r_safety), and its true distance.
         let mut closest_track = f64::INFINITY;
         let mut closest_track_true = f64::INFINITY;
-        let mut encounters = Vec::new();
-        self.colregs.retain(|id| tracks.iter().any(|t| t.id == id));
-        self.passed.retain(|id| tracks.iter().any(|t| t.id == *id));
+        let mut closest_situation = None;
+        let mut encounters = Vec::with_capacity(tracks.len());
+        // Blend distance of each encounter's field, infinite when it does not act.
+        let mut scaled_of = Vec::with_capacity(tracks.len());
+        let finite = |v: [f64; 2]| v[0].is_finite() && v[1].is_finite();
+        let tracks = tracks
+            .iter()
+            .filter(|t| finite(t.position) && finite(t.velocity));
+        self.colregs.retain(|id| tracks.clone().any(|t| t.id == id));
+        self.passed.retain(|id| tracks.clone().any(|t| t.id == *id));
         for t in tracks {
             let rel = [t.position[0] - q[0], t.position[1] - q[1]];
             let v_rel = [
@@ -222,7 +297,6 @@ impl Guidance {
                 let tp = tcpa_s.min(p.prediction_horizon_s);
                 (rel[0] + v_rel[0] * tp).hypot(rel[1] + v_rel[1] * tp)
             };
-            let distance = range;
             // With predictions on, a target whose closest approach is behind us (opening) is no
             // longer a threat: its field would only push the boat about after the pass. The
             // hysteresis keeps the boat's own manoeuvres from switching it back on and off.
@@ -240,10 +314,11 @@ impl Guidance {
             }
             let mut active = !passed;
             let mut reach = p.r_safety_m;
+            let mut situation = None;
             if p.colregs {
                 let target_k = kinematics(t.position, t.velocity);
-                let latched = self.colregs.update(t_s, t.id, &own_k, &target_k);
-                if let Some(e) = latched {
+                if let Some(e) = self.colregs.update(t_s, t.id, &own_k, &target_k) {
+                    situation = Some(e.situation);
                     match e.situation.role() {
                         Role::StandOn => {
                             // Rule 17(b): once it must act, it acts as decisively as a give-way
@@ -253,34 +328,42 @@ impl Guidance {
                         }
                         Role::GiveWay => reach = p.give_way_range_m.max(p.r_safety_m),
                     }
-                    encounters.push((t.id, e, active));
                 }
             }
             if p.predict_targets && predicted_range > reach {
                 active = false;
             }
-            if let Some(last) = encounters.last_mut().filter(|e| e.0 == t.id) {
-                last.2 = active;
-            }
+            encounters.push(EncounterStatus {
+                track_id: t.id,
+                mmsi: t.mmsi,
+                situation,
+                acting: false,
+                range_m: range,
+                dcpa_m,
+                tcpa_s: signed_tcpa(rel, v_rel),
+            });
+            // Scale the distance so that `reach` plays the part of r_safety in the blend.
+            let scaled = range * p.r_safety_m / reach;
+            scaled_of.push(if active { scaled } else { f64::INFINITY });
             if !active {
                 continue;
             }
             let f = repulsive_force(q, t.position, p.eta, p.d_safe_m);
             force[0] += f[0];
             force[1] += f[1];
-            // Scale the distance so that `reach` plays the part of r_safety in the blend.
-            let scaled = distance * p.r_safety_m / reach;
             if scaled < closest_track {
                 closest_track = scaled;
-                closest_track_true = distance;
+                closest_track_true = range;
+                closest_situation = situation;
             }
         }
-        let ground = grounding_point.map(|g| {
-            let f = repulsive_force(q, g, p.eta, p.d_safe_m);
+        let mut d_ground = f64::INFINITY;
+        for g in grounding_points.iter().filter(|g| finite(**g)) {
+            let f = repulsive_force(q, *g, p.eta, p.d_safe_m);
             force[0] += f[0];
             force[1] += f[1];
-            (q[0] - g[0]).hypot(q[1] - g[1])
-        });
+            d_ground = d_ground.min((q[0] - g[0]).hypot(q[1] - g[1]));
+        }
         let magnitude = force[0].hypot(force[1]);
         let alpha = force[1].atan2(force[0]);
         let unit = repulsive_force([p.r_safety_m, 0.0], [0.0; 2], p.eta, p.d_safe_m)[0];
@@ -289,27 +372,42 @@ impl Guidance {
         } else {
             0.0
         };
-        let d_ground = ground.unwrap_or(f64::INFINITY);
         let blend = |target: f64, w: f64| wrap_pi(psi_los_rad + w * wrap_pi(target - psi_los_rad));
+        let mut slide_side = None;
         let (heading_des_rad, surge_des_mps, d_min_m, mode) =
             if closest_track <= d_ground && closest_track <= p.r_safety_m && magnitude > 0.0 {
                 let w = 1.0 - closest_track / p.r_safety_m;
-                let u_safety = p.u_safety_fraction * u_sp_mps;
+                // Overtaking, slowing down would only keep the boat beside the target longer.
+                let u_safety = if closest_situation == Some(Situation::Overtaking) {
+                    u_sp_mps
+                } else {
+                    p.u_safety_fraction * u_sp_mps
+                };
+                let mut turn = wrap_pi(alpha - p.gamma_rad - psi_los_rad);
+                if closest_situation.map(Situation::role) == Some(Role::GiveWay)
+                    && turn < -std::f64::consts::FRAC_PI_2
+                {
+                    // Starboard instead of a large turn to port (see the crate docs).
+                    turn += std::f64::consts::TAU;
+                }
                 (
-                    blend(alpha - p.gamma_rad, w),
+                    wrap_pi(psi_los_rad + w * turn),
                     (1.0 - w) * u_sp_mps + w * u_safety,
                     closest_track_true,
                     Mode::CollisionAvoidance,
                 )
             } else if d_ground < closest_track && d_ground <= p.r_grounding_m && magnitude > 0.0 {
                 let w = 1.0 - d_ground / p.r_grounding_m;
-                let target = if p.slide_along_hazards {
-                    slide_direction(alpha, psi_los_rad, p.gamma_rad)
+                let heading = if p.slide_along_hazards {
+                    let (h, side) =
+                        slide_heading(alpha, psi_los_rad, p.gamma_rad, w, self.slide_side);
+                    slide_side = side;
+                    h
                 } else {
-                    alpha
+                    blend(alpha, w)
                 };
                 (
-                    blend(target, w),
+                    heading,
                     (1.0 - w) * u_sp_mps + w * p.u_grounding_mps.min(u_sp_mps),
                     d_ground,
                     Mode::AntiGrounding,
@@ -322,6 +420,12 @@ impl Guidance {
                     Mode::PathFollowing,
                 )
             };
+        self.slide_side = slide_side;
+        if mode == Mode::CollisionAvoidance {
+            for (e, scaled) in encounters.iter_mut().zip(&scaled_of) {
+                e.acting = *scaled <= p.r_safety_m;
+            }
+        }
         GuidanceOutput {
             heading_des_rad,
             surge_des_mps,
@@ -333,22 +437,38 @@ impl Guidance {
     }
 }
 
-/// Where to head near a hazard whose field points along `alpha`: while the path leads away from
-/// it, the paper's `alpha`; while the path leads into it, `alpha` turned by `tilt` towards the
-/// side nearer the path (away from the shore and along it at once, as the COLAV tilt gamma
-/// slides round a ship), so the boat rounds an islet instead of stalling in front of it (a pure
-/// repulsive field has a local minimum there).
-pub fn slide_direction(alpha_rad: f64, psi_los_rad: f64, tilt_rad: f64) -> f64 {
-    if wrap_pi(alpha_rad - psi_los_rad).abs() <= std::f64::consts::FRAC_PI_2 {
-        return alpha_rad;
+/// The heading near a hazard whose field points along `alpha`, at blend weight `w`, and the
+/// side the boat rounds it on.
+///
+/// While the path leads away from the hazard (psi_LOS within 90 deg of alpha) this is the
+/// paper's blend of psi_LOS towards alpha, and no side is kept. While the path leads into it
+/// (a pure repulsive field has a local minimum there, in front of the hazard), the blend goes
+/// towards alpha turned by `tilt` to one side (away from the shore and along it at once, as
+/// the COLAV tilt gamma slides round a ship), and that side is latched (`side`, +1 clockwise)
+/// until the path leads away again or the hazard is out of reach: the side nearer psi_LOS is
+/// chosen once, on entry. Without the latch the boat stalls beside an islet: there psi_LOS
+/// points back across the islet to the path, nearly opposite alpha, and the nearer side flips
+/// from step to step. The blend is taken in the latched sense, from psi_LOS round to the
+/// target without wrapping, so that a psi_LOS beyond the opposite of alpha does not turn the
+/// boat back; at weight w the heading is alpha + side ((1 - w) phi + w tilt), phi the angle
+/// of psi_LOS from alpha measured in that sense (in (90, 270) deg). The boat moves along the
+/// shore where that angle is 90 deg: for psi_LOS straight into the hazard and tilt 45 deg,
+/// at w = 2/3 (a third of r_grounding off).
+pub fn slide_heading(
+    alpha_rad: f64,
+    psi_los_rad: f64,
+    tilt_rad: f64,
+    w: f64,
+    side: Option<f64>,
+) -> (f64, Option<f64>) {
+    let phi = wrap_pi(psi_los_rad - alpha_rad);
+    if phi.abs() <= std::f64::consts::FRAC_PI_2 {
+        return (wrap_pi(psi_los_rad - w * phi), None);
     }
-    let left = wrap_pi(alpha_rad - tilt_rad);
-    let right = wrap_pi(alpha_rad + tilt_rad);
-    if wrap_pi(left - psi_los_rad).abs() < wrap_pi(right - psi_los_rad).abs() {
-        left
-    } else {
-        right
-    }
+    let side = side.unwrap_or(if phi >= 0.0 { 1.0 } else { -1.0 });
+    let phi_side = (side * phi).rem_euclid(std::f64::consts::TAU);
+    let rel = (1.0 - w) * phi_side + w * tilt_rad;
+    (wrap_pi(alpha_rad + side * rel), Some(side))
 }
 
 fn kinematics(position: [f64; 2], velocity: [f64; 2]) -> Kinematics {

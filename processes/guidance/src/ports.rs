@@ -1,10 +1,17 @@
-//! The guidance process's adapter to the bus.
+//! The guidance process's adapter to the bus, and the conversions between wire samples and the
+//! algorithm's inputs and outputs.
 //!
-//! Until the tracking process exists, guidance takes the target list the plant publishes
-//! (`fairway/truth/targets`) as the output of a perfect tracker; this function is the one place
-//! to change when tracks arrive.
+//! Inputs: the measured own-ship state, the tracker's `fairway/tracks` ([`tracks_of_list`]:
+//! confirmed and coasting tracks) and `fairway/hazards` ([`points_of`]: the closest points of
+//! the nearby hazards; none without a chart). Both come from a peer, so in lockstep guidance
+//! reads the newest sample of a tick before its own (as the NMPC reads guidance): at tick k
+//! every sample of earlier ticks has arrived, one of tick k may not have. Output: the reference
+//! on `fairway/guidance` and, with it, the COLREG classification of every track on
+//! `fairway/guidance/colregs`. Malformed entries are counted in the heartbeat's
+//! `samples_skipped` and skipped.
 
-use crate::{Guidance, GuidanceParams, Mode, OwnShip, Track};
+use crate::colreg::{Role, Situation};
+use crate::{EncounterStatus, Guidance, GuidanceParams, Mode, OwnShip, Track};
 use fairway_model::geometry::rotate_body_to_ned;
 use fairway_model::los::LosGuidance;
 use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
@@ -12,8 +19,9 @@ use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
 use fairway_types::{
-    services, GuidanceMode, GuidanceReference, ProcessRole, SampleHeader, TargetShips,
-    VesselStateSample,
+    services, ColregEncounter, ColregRole, ColregSituation, ColregStatus, GroundingPoints,
+    GuidanceMode, GuidanceReference, ProcessRole, SampleHeader, TrackList, TrackStatus,
+    VesselStateSample, MAX_TRACKS,
 };
 use std::sync::atomic::AtomicBool;
 
@@ -38,19 +46,81 @@ pub fn params(c: &GuidanceConfig) -> GuidanceParams {
     }
 }
 
-fn tracks_of(targets: &TargetShips) -> Vec<Track> {
-    targets
-        .valid()
-        .iter()
-        .map(|t| Track {
-            id: t.id,
-            position: [t.north_m, t.east_m],
-            velocity: [
-                t.speed_mps * t.course_rad.cos(),
-                t.speed_mps * t.course_rad.sin(),
-            ],
-        })
-        .collect()
+/// The tracks guidance acts on from a tracker's list: confirmed and coasting ones (a tentative
+/// track is not yet a ship). Returns them and the number of entries skipped as malformed
+/// (unknown status, non-finite state).
+pub fn tracks_of_list(list: &TrackList) -> (Vec<Track>, u64) {
+    let (mut tracks, mut bad) = (Vec::with_capacity(list.valid().len()), 0);
+    for t in list.valid() {
+        let state = [t.north_m, t.east_m, t.vel_north_mps, t.vel_east_mps];
+        let status_ok =
+            t.status == TrackStatus::Confirmed as u32 || t.status == TrackStatus::Coasting as u32;
+        if t.status > TrackStatus::Coasting as u32 || !state.iter().all(|v| v.is_finite()) {
+            bad += 1;
+            continue;
+        }
+        if status_ok {
+            tracks.push(Track {
+                id: t.id,
+                mmsi: t.mmsi,
+                position: [t.north_m, t.east_m],
+                velocity: [t.vel_north_mps, t.vel_east_mps],
+            });
+        }
+    }
+    (tracks, bad)
+}
+
+/// The grounding points of a `fairway/hazards` sample, and the number skipped as non-finite.
+pub fn points_of(g: &GroundingPoints) -> (Vec<[f64; 2]>, u64) {
+    let (mut points, mut bad) = (Vec::with_capacity(g.valid().len()), 0);
+    for p in g.valid() {
+        if p.north_m.is_finite() && p.east_m.is_finite() {
+            points.push([p.north_m, p.east_m]);
+        } else {
+            bad += 1;
+        }
+    }
+    (points, bad)
+}
+
+fn situation_wire(s: Option<Situation>) -> ColregSituation {
+    match s {
+        None => ColregSituation::None,
+        Some(Situation::HeadOn) => ColregSituation::HeadOn,
+        Some(Situation::Overtaking) => ColregSituation::Overtaking,
+        Some(Situation::BeingOvertaken) => ColregSituation::BeingOvertaken,
+        Some(Situation::CrossingGiveWay) => ColregSituation::CrossingGiveWay,
+        Some(Situation::CrossingStandOn) => ColregSituation::CrossingStandOn,
+    }
+}
+
+fn role_wire(r: Option<Role>) -> ColregRole {
+    match r {
+        None => ColregRole::None,
+        Some(Role::GiveWay) => ColregRole::GiveWay,
+        Some(Role::StandOn) => ColregRole::StandOn,
+    }
+}
+
+/// The wire form of one step's encounters (the first [`MAX_TRACKS`]).
+pub fn colreg_status(encounters: &[EncounterStatus]) -> ColregStatus {
+    let mut out = ColregStatus::default();
+    for (slot, e) in out.encounters.iter_mut().zip(encounters) {
+        *slot = ColregEncounter {
+            track_id: e.track_id,
+            mmsi: e.mmsi,
+            situation: situation_wire(e.situation) as u32,
+            role: role_wire(e.role()) as u32,
+            acting: u32::from(e.acting),
+            reserved: 0,
+            range_m: e.range_m,
+            dcpa_m: e.dcpa_m,
+            tcpa_s: e.tcpa_s,
+        };
+    }
+    out.count = encounters.len().min(MAX_TRACKS) as u32;
+    out
 }
 
 /// Building the guidance of a scenario failed.
@@ -59,15 +129,11 @@ pub enum GuidanceBuildError {
     /// The own ship's path is degenerate.
     #[error("own_ship: {0}")]
     Path(#[from] fairway_model::los::LosNewError),
-    /// The chart cannot be read.
-    #[error(transparent)]
-    Chart(#[from] fairway_charts::ChartLoadError),
 }
 
-/// Guidance with its LOS path, chart and rate.
+/// Guidance with its LOS path and rate.
 pub struct GuidanceNode {
     guidance: Guidance,
-    hazards: Option<fairway_charts::Hazards>,
     los: LosGuidance,
     period_ns: u64,
     next_due_ns: u64,
@@ -75,16 +141,14 @@ pub struct GuidanceNode {
 }
 
 impl GuidanceNode {
-    /// The guidance of `scenario`'s own ship, with its chart's hazards if it names one.
+    /// The guidance of `scenario`'s own ship.
     ///
     /// # Errors
-    /// A degenerate path or an unreadable chart.
+    /// A degenerate path.
     pub fn new(scenario: &Scenario) -> Result<Self, GuidanceBuildError> {
         let (_, los) = convert::own_ship(scenario)?;
-        let hazards = convert::chart_hazards(scenario)?;
         Ok(Self {
             guidance: Guidance::new(params(&scenario.guidance)),
-            hazards,
             los,
             period_ns: (1e9 / scenario.guidance.rate_hz).round() as u64,
             next_due_ns: 0,
@@ -92,13 +156,15 @@ impl GuidanceNode {
         })
     }
 
-    /// One step on the measured state at `sim_time_ns` with the current targets.
+    /// One step on the measured state at `sim_time_ns` with the current tracks and grounding
+    /// points: the reference and the COLREG classification.
     pub fn step(
         &mut self,
         sim_time_ns: u64,
         s: &VesselStateSample,
-        targets: &TargetShips,
-    ) -> GuidanceReference {
+        tracks: &[Track],
+        grounding_points: &[[f64; 2]],
+    ) -> (GuidanceReference, ColregStatus) {
         let dt_s = self
             .last_ns
             .map_or(0.0, |t| sim_time_ns.saturating_sub(t) as f64 * 1e-9);
@@ -117,11 +183,8 @@ impl GuidanceNode {
             &own,
             los.course_des_rad,
             u_sp,
-            &tracks_of(targets),
-            self.hazards
-                .as_ref()
-                .and_then(|h| h.closest([s.north_m, s.east_m]))
-                .map(|(_, point)| point),
+            tracks,
+            grounding_points,
         );
         let mode = match out.mode {
             _ if los.finished => GuidanceMode::Finished,
@@ -129,7 +192,7 @@ impl GuidanceNode {
             Mode::CollisionAvoidance => GuidanceMode::CollisionAvoidance,
             Mode::AntiGrounding => GuidanceMode::AntiGrounding,
         };
-        GuidanceReference {
+        let reference = GuidanceReference {
             heading_des_rad: out.heading_des_rad,
             surge_des_mps: out.surge_des_mps,
             yaw_rate_des_radps: 0.0,
@@ -143,7 +206,8 @@ impl GuidanceNode {
             course_los_rad: los.course_des_rad,
             active_leg: los.active_leg as u32,
             mode: mode as u32,
-        }
+        };
+        (reference, colreg_status(&out.encounters))
     }
 
     fn due(&self, sim_time_ns: u64) -> bool {
@@ -151,12 +215,17 @@ impl GuidanceNode {
     }
 }
 
+/// Peer subscribers keep two samples: `latest_before` needs the two newest.
+const PEER_BUFFER: usize = 2;
+
 /// The guidance process's ports.
 pub struct GuidancePorts {
     bus: Bus,
     state: Sub<VesselStateSample>,
-    targets: Sub<TargetShips>,
+    tracks: Sub<TrackList>,
+    hazards: Sub<GroundingPoints>,
     reference: Pub<GuidanceReference>,
+    colregs: Pub<ColregStatus>,
 }
 
 impl GuidancePorts {
@@ -168,30 +237,49 @@ impl GuidancePorts {
         let bus = Bus::new(ProcessRole::Guidance, prefix)?;
         Ok(Self {
             state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
-            targets: bus.subscriber(services::TRUTH_TARGETS, 1)?,
+            tracks: bus.subscriber(services::TRACKS, PEER_BUFFER)?,
+            hazards: bus.subscriber(services::HAZARDS, PEER_BUFFER)?,
             reference: bus.publisher(services::GUIDANCE)?,
+            colregs: bus.publisher(services::COLREGS)?,
             bus,
         })
+    }
+
+    /// Newest peer sample: of a tick before `tick` in lockstep, the newest in realtime.
+    fn peer<T: fairway_transport::Wire>(
+        sub: &mut Sub<T>,
+        tick: Option<u64>,
+    ) -> Result<Option<(SampleHeader, T)>, BusError> {
+        match tick {
+            Some(t) => sub.latest_before(t),
+            None => sub.latest(),
+        }
     }
 
     fn step(
         &mut self,
         node: &mut GuidanceNode,
         health: &mut HealthReporter,
+        tick: Option<u64>,
     ) -> Result<Option<SampleHeader>, BusError> {
         let Some((h, s)) = self.state.latest()? else {
             return Ok(None);
         };
+        let tracks = Self::peer(&mut self.tracks, tick)?;
+        let hazards = Self::peer(&mut self.hazards, tick)?;
         if !node.due(h.sim_time_ns) {
             return Ok(Some(h));
         }
-        let targets = self.targets.latest()?.map(|(_, t)| t).unwrap_or_default();
         if !s.is_finite() {
             health.counters().samples_skipped += 1;
             return Ok(Some(h));
         }
-        let reference = node.step(h.sim_time_ns, &s, &targets);
+        let (tracks, bad_tracks) = tracks.map_or((Vec::new(), 0), |(_, l)| tracks_of_list(&l));
+        let (points, bad_points) = hazards.map_or((Vec::new(), 0), |(_, g)| points_of(&g));
+        health.counters().samples_skipped += bad_tracks + bad_points;
+        let (reference, colregs) = node.step(h.sim_time_ns, &s, &tracks, &points);
         self.reference.send(Stamp::derived_from(&h), &reference)?;
+        self.colregs.send(Stamp::derived_from(&h), &colregs)?;
         Ok(Some(h))
     }
 }
@@ -211,7 +299,104 @@ pub fn run(
         scenario.guidance.rate_hz,
         scenario.clock.time_scale,
     );
-    PeriodicDriver::new(&ports.bus, pace)?.run(stop, |_, health| {
-        Ok(ports.step(&mut node, health)?.map(|h| h.sim_time_ns))
+    PeriodicDriver::new(&ports.bus, pace)?.run(stop, |tick, health| {
+        Ok(ports.step(&mut node, health, tick)?.map(|h| h.sim_time_ns))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fairway_types::{GroundingPoint, TRACK_SOURCE_RADAR};
+
+    fn wire_track(id: u32, status: TrackStatus, north_m: f64) -> fairway_types::Track {
+        fairway_types::Track {
+            id,
+            mmsi: 0,
+            sources: TRACK_SOURCE_RADAR,
+            status: status as u32,
+            north_m,
+            east_m: 5.0,
+            vel_north_mps: -7.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn only_confirmed_and_coasting_tracks_reach_guidance() {
+        let mut list = TrackList::default();
+        list.tracks[0] = wire_track(1, TrackStatus::Tentative, 100.0);
+        list.tracks[1] = wire_track(2, TrackStatus::Confirmed, 200.0);
+        list.tracks[2] = wire_track(3, TrackStatus::Coasting, 300.0);
+        list.tracks[3] = wire_track(4, TrackStatus::Confirmed, f64::NAN);
+        list.tracks[4] = fairway_types::Track {
+            status: 7,
+            ..wire_track(5, TrackStatus::Confirmed, 1.0)
+        };
+        list.count = 5;
+        let (tracks, bad) = tracks_of_list(&list);
+        assert_eq!(tracks.iter().map(|t| t.id).collect::<Vec<_>>(), [2, 3]);
+        assert_eq!(bad, 2, "NaN state and unknown status are counted");
+        assert_eq!(tracks[0].position, [200.0, 5.0]);
+        assert_eq!(tracks[0].velocity, [-7.0, 0.0]);
+        // A count beyond the capacity reads the capacity, no more.
+        list.count = u32::MAX;
+        assert!(tracks_of_list(&list).0.len() <= MAX_TRACKS);
+    }
+
+    #[test]
+    fn grounding_points_convert_and_bad_ones_are_counted() {
+        let mut g = GroundingPoints::default();
+        g.points[0] = GroundingPoint {
+            north_m: 10.0,
+            east_m: 20.0,
+            distance_m: 5.0,
+        };
+        g.points[1] = GroundingPoint {
+            north_m: f64::INFINITY,
+            ..g.points[0]
+        };
+        g.count = 2;
+        assert_eq!(points_of(&g), (vec![[10.0, 20.0]], 1));
+    }
+
+    #[test]
+    fn the_colreg_status_carries_every_encounter() {
+        let e = EncounterStatus {
+            track_id: 4,
+            mmsi: 257_000_001,
+            situation: Some(Situation::CrossingStandOn),
+            acting: true,
+            range_m: 320.0,
+            dcpa_m: 40.0,
+            tcpa_s: 25.0,
+        };
+        let none = EncounterStatus {
+            track_id: 5,
+            situation: None,
+            acting: false,
+            ..e
+        };
+        let s = colreg_status(&[e, none]);
+        assert_eq!(s.count, 2);
+        let w = s.valid()[0];
+        assert_eq!(
+            (w.track_id, w.mmsi, w.situation, w.role, w.acting),
+            (
+                4,
+                257_000_001,
+                ColregSituation::CrossingStandOn as u32,
+                ColregRole::StandOn as u32,
+                1
+            )
+        );
+        assert_eq!((w.range_m, w.dcpa_m, w.tcpa_s), (320.0, 40.0, 25.0));
+        let w = s.valid()[1];
+        assert_eq!((w.situation, w.role, w.acting), (0, 0, 0));
+        // More encounters than the wire holds: the first MAX_TRACKS.
+        assert_eq!(
+            colreg_status(&vec![e; MAX_TRACKS + 3]).count as usize,
+            MAX_TRACKS
+        );
+    }
 }

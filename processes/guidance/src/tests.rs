@@ -31,7 +31,7 @@ fn the_field_repels_and_vanishes_at_its_range() {
 #[test]
 fn open_water_is_plain_path_following() {
     let mut g = Guidance::new(GuidanceParams::default());
-    let out = g.step(0.0, &own_north(0.0), 0.3, 7.0, &[], None);
+    let out = g.step(0.0, &own_north(0.0), 0.3, 7.0, &[], &[]);
     assert_eq!(out.mode, Mode::PathFollowing);
     assert_eq!(
         (out.heading_des_rad, out.surge_des_mps, out.weight_mu),
@@ -41,14 +41,51 @@ fn open_water_is_plain_path_following() {
 }
 
 #[test]
+fn every_track_is_reported_with_its_range_and_cpa() {
+    // One far and opening, one head-on within reach; NaN tracks are ignored.
+    let far = Track {
+        id: 8,
+        mmsi: 257_000_008,
+        position: [-3000.0, 0.0],
+        velocity: [-7.0, 0.0],
+    };
+    let near = Track {
+        id: 9,
+        mmsi: 0,
+        position: [300.0, 5.0],
+        velocity: [-7.0, 0.0],
+    };
+    let bad = Track {
+        id: 10,
+        position: [f64::NAN, 0.0],
+        ..near
+    };
+    let mut g = Guidance::new(GuidanceParams::default());
+    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[far, near, bad], &[]);
+    assert_eq!(out.encounters.len(), 2);
+    let (f, n) = (&out.encounters[0], &out.encounters[1]);
+    assert_eq!(
+        (f.track_id, f.mmsi, f.situation, f.acting),
+        (8, 257_000_008, None, false)
+    );
+    assert!((f.range_m - 3000.0).abs() < 1e-9 && f.tcpa_s < 0.0, "{f:?}");
+    assert_eq!(
+        (n.situation, n.acting),
+        (Some(colreg::Situation::HeadOn), true)
+    );
+    assert!((n.tcpa_s - 300.0 / 14.0).abs() < 1e-9 && (n.dcpa_m - 5.0).abs() < 1e-9);
+}
+
+#[test]
 fn head_on_turns_to_starboard_and_slows() {
     let mut g = Guidance::new(GuidanceParams::default());
     let ts = Track {
         id: 1,
+        mmsi: 0,
         position: [300.0, 5.0],
         velocity: [-7.0, 0.0],
     };
-    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[ts], None);
+    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[ts], &[]);
     assert_eq!(out.mode, Mode::CollisionAvoidance);
     assert!(
         out.heading_des_rad > 0.2,
@@ -61,7 +98,55 @@ fn head_on_turns_to_starboard_and_slows() {
         out.surge_des_mps
     );
     assert_eq!(out.weight_mu, 1.0, "inside r_safety the weight saturates");
-    assert_eq!(out.encounters[0].1.situation, colreg::Situation::HeadOn);
+    assert_eq!(out.encounters[0].situation, Some(colreg::Situation::HeadOn));
+    assert!(out.encounters[0].acting);
+}
+
+#[test]
+fn a_ship_crossing_from_starboard_is_given_way_to_starboard() {
+    // Scenario 2 at 400 m: the target 45 deg on the starboard bow, crossing to port. The
+    // field points away from it (South-West), alpha - gamma due South: opposite the LOS.
+    let ts = Track {
+        id: 5,
+        mmsi: 0,
+        position: [283.0, 283.0],
+        velocity: [0.0, -7.0],
+    };
+    let mut g = Guidance::new(GuidanceParams::default());
+    for k in 0..5 {
+        // Nudge the geometry either side of the exact opposite: the turn stays to starboard.
+        let own = OwnShip {
+            position: [0.0, -2.0 + k as f64],
+            velocity: [7.0, 0.0],
+        };
+        let out = g.step(k as f64, &own, NORTH, 7.0, &[ts], &[]);
+        assert_eq!(out.mode, Mode::CollisionAvoidance);
+        assert!(
+            out.heading_des_rad > 0.2,
+            "starboard: {}",
+            out.heading_des_rad.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn overtaking_keeps_the_speed_plan() {
+    // A 3 m/s target 300 m ahead on the same track: overtaking, give way, but no slowdown.
+    let ts = Track {
+        id: 6,
+        mmsi: 0,
+        position: [300.0, 10.0],
+        velocity: [3.0, 0.0],
+    };
+    let mut g = Guidance::new(GuidanceParams::default());
+    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[ts], &[]);
+    assert_eq!(
+        out.encounters[0].situation,
+        Some(colreg::Situation::Overtaking)
+    );
+    assert_eq!(out.mode, Mode::CollisionAvoidance);
+    assert!(out.heading_des_rad.abs() > 0.1, "{out:?}");
+    assert_eq!(out.surge_des_mps, 7.0);
 }
 
 #[test]
@@ -80,10 +165,11 @@ fn headings_blend_on_the_circle() {
     };
     let ts = Track {
         id: 2,
+        mmsi: 0,
         position: [-300.0, 5.0],
         velocity: [7.0, 0.0],
     };
-    let out = g.step(0.0, &own, los, 7.0, &[ts], None);
+    let out = g.step(0.0, &own, los, 7.0, &[ts], &[]);
     let turn = wrap_pi(out.heading_des_rad - los);
     assert!(turn > 0.1 && turn < 2.5, "turn {}", turn.to_degrees());
 }
@@ -92,6 +178,7 @@ fn headings_blend_on_the_circle() {
 fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
     let crossing_from_port = |n: f64, e: f64| Track {
         id: 3,
+        mmsi: 0,
         position: [n, e],
         velocity: [0.0, 7.0],
     };
@@ -103,11 +190,11 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
         NORTH,
         7.0,
         &[crossing_from_port(500.0, -500.0)],
-        None,
+        &[],
     );
     assert_eq!(out.mode, Mode::PathFollowing, "{out:?}");
-    assert_eq!(out.encounters[0].1.situation.role(), colreg::Role::StandOn);
-    assert!(!out.encounters[0].2);
+    assert_eq!(out.encounters[0].role(), Some(colreg::Role::StandOn));
+    assert!(!out.encounters[0].acting);
     // Close and still on a collision course: act (rule 17b).
     let out = g.step(
         1.0,
@@ -115,7 +202,7 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
         NORTH,
         7.0,
         &[crossing_from_port(450.0, -200.0)],
-        None,
+        &[],
     );
     assert_eq!(out.mode, Mode::CollisionAvoidance, "{out:?}");
     // The paper's literal behaviour (colregs off) manoeuvres at once.
@@ -130,7 +217,7 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
         NORTH,
         7.0,
         &[crossing_from_port(250.0, -250.0)],
-        None,
+        &[],
     );
     assert_eq!(out.mode, Mode::CollisionAvoidance);
 }
@@ -139,7 +226,7 @@ fn stand_on_keeps_course_until_the_give_way_ship_is_not_acting() {
 fn a_hazard_ahead_turns_away_and_slows_to_u_grounding() {
     let mut g = Guidance::new(GuidanceParams::default());
     // Shore point ahead and slightly to port: turn to starboard, away from it.
-    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[], Some([60.0, -20.0]));
+    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[], &[[60.0, -20.0]]);
     assert_eq!(out.mode, Mode::AntiGrounding);
     assert!(
         out.heading_des_rad > 0.3,
@@ -156,6 +243,7 @@ fn prediction_drops_a_target_that_has_passed() {
     // pair is known to be opening and the boat keeps to its path.
     let ts = Track {
         id: 4,
+        mmsi: 0,
         position: [-300.0, 50.0],
         velocity: [-7.0, 0.0],
     };
@@ -170,24 +258,117 @@ fn prediction_drops_a_target_that_has_passed() {
     let mut predicted = Guidance::new(params);
     let own = own_north(0.0);
     assert_eq!(
-        literal.step(0.0, &own, NORTH, 7.0, &[ts], None).mode,
+        literal.step(0.0, &own, NORTH, 7.0, &[ts], &[]).mode,
         Mode::CollisionAvoidance
     );
     assert_eq!(
-        predicted.step(0.0, &own, NORTH, 7.0, &[ts], None).mode,
+        predicted.step(0.0, &own, NORTH, 7.0, &[ts], &[]).mode,
         Mode::PathFollowing
     );
 }
 
 #[test]
 fn near_a_hazard_the_path_leads_into_the_boat_slides_along_it() {
-    // Shore dead ahead: the paper's heading goes straight back; sliding turns it by gamma to
-    // the side nearer the path instead.
-    let alpha = std::f64::consts::PI; // field points South, the path North
-    let slid = slide_direction(alpha, NORTH, std::f64::consts::FRAC_PI_4);
-    assert!((wrap_pi(slid - alpha).abs() - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
-    // A path already leading away keeps the paper's direction.
-    assert_eq!(slide_direction(0.2, 0.0, std::f64::consts::FRAC_PI_4), 0.2);
+    let tilt = std::f64::consts::FRAC_PI_4;
+    // Field points South (hazard dead ahead of a northbound path), slightly to one side.
+    let alpha = std::f64::consts::PI - 0.01;
+    let (h0, side) = slide_heading(alpha, NORTH, tilt, 0.0, None);
+    assert!(
+        wrap_pi(h0 - NORTH).abs() < 1e-12,
+        "w = 0 is the LOS heading"
+    );
+    let side = side.expect("the path leads into the hazard: a side is chosen");
+    let (h1, _) = slide_heading(alpha, NORTH, tilt, 1.0, Some(side));
+    assert!(
+        (wrap_pi(h1 - alpha).abs() - tilt).abs() < 1e-12,
+        "w = 1 is alpha turned by the tilt: {}",
+        h1.to_degrees()
+    );
+    // A path already leading away keeps the paper's blend towards alpha, and no side.
+    let (h, side) = slide_heading(0.2, 0.0, tilt, 0.5, Some(1.0));
+    assert!((h - 0.1).abs() < 1e-12 && side.is_none());
+}
+
+#[test]
+fn the_side_is_latched_while_rounding_a_hazard() {
+    let mut g = Guidance::new(GuidanceParams::default());
+    // A shore point ahead and to port: the boat turns to starboard.
+    let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[], &[[60.0, -20.0]]);
+    assert_eq!(out.mode, Mode::AntiGrounding);
+    assert!(
+        out.heading_des_rad > 0.3,
+        "{}",
+        out.heading_des_rad.to_degrees()
+    );
+    // Later, beside the hazard (it lies West), the LOS points back across it to the path, just
+    // past the opposite of the field: the nearer side has flipped. The latched boat carries on
+    // northwards; a fresh one would turn back south.
+    let beside = OwnShip {
+        position: [60.0, 60.0],
+        velocity: [7.0, 0.0],
+    };
+    let los = (-100f64).to_radians();
+    let latched = g.step(1.0, &beside, los, 7.0, &[], &[[60.0, 0.0]]);
+    let fresh =
+        Guidance::new(GuidanceParams::default()).step(1.0, &beside, los, 7.0, &[], &[[60.0, 0.0]]);
+    assert!(
+        latched.heading_des_rad.cos() > 0.5,
+        "{}",
+        latched.heading_des_rad.to_degrees()
+    );
+    assert!(
+        fresh.heading_des_rad.cos() < 0.0,
+        "{}",
+        fresh.heading_des_rad.to_degrees()
+    );
+}
+
+/// Closest point of a circular islet of `radius_m` round `centre` to `p`.
+fn closest_on_circle(p: [f64; 2], centre: [f64; 2], radius_m: f64) -> [f64; 2] {
+    let d = [p[0] - centre[0], p[1] - centre[1]];
+    let n = d[0].hypot(d[1]).max(1e-9);
+    [
+        centre[0] + radius_m * d[0] / n,
+        centre[1] + radius_m * d[1] / n,
+    ]
+}
+
+#[test]
+fn a_round_islet_on_the_path_is_passed_at_a_margin() {
+    // The path runs North along east = 0 straight across an islet of radius 150 m at N 1000:
+    // the boat must round it, keep off it, and get back to the path beyond it.
+    let p = VesselParams::telemetron();
+    let mut g = Guidance::new(GuidanceParams::default());
+    let mut pid = FlshController::new(FlshGains::default());
+    let mut os = VesselState {
+        surge_mps: 7.0,
+        ..Default::default()
+    };
+    let (centre, radius) = ([1000.0, 0.0], 150.0);
+    let dt = 0.1;
+    let mut min_d = f64::INFINITY;
+    for k in 0..(600.0 / dt) as usize {
+        let own = OwnShip {
+            position: os.position(),
+            velocity: fairway_model::geometry::rotate_body_to_ned(
+                os.heading_rad,
+                [os.surge_mps, os.sway_mps],
+            ),
+        };
+        let psi_los = (-os.east_m / 66.7).atan();
+        let point = closest_on_circle(os.position(), centre, radius);
+        let out = g.step(k as f64 * dt, &own, psi_los, 7.0, &[], &[point]);
+        let tau: Tau = pid.compute(&p, &os, out.heading_des_rad, out.surge_des_mps, 0.0, dt);
+        os = os.rk4_step(&p, tau, Tau::default(), [0.0; 2], dt);
+        min_d = min_d.min(distance_m(os.position(), centre) - radius);
+    }
+    assert!(min_d > 30.0, "closest approach to the shore {min_d:.1} m");
+    assert!(os.north_m > 1500.0, "past the islet: N {:.0}", os.north_m);
+    assert!(
+        os.east_m.abs() < 50.0,
+        "back on the path: E {:.0}",
+        os.east_m
+    );
 }
 
 /// Closed loop in-process: the own ship (PID on the guidance reference) against a head-on target
@@ -215,10 +396,11 @@ fn head_on_closed_loop(params: GuidanceParams) -> (f64, f64) {
         let psi_los = (-os.east_m / 66.7).atan();
         let track = Track {
             id: 1,
+            mmsi: 0,
             position: ts,
             velocity: [-7.0, 0.0],
         };
-        let out = g.step(k as f64 * dt, &own, psi_los, 7.0, &[track], None);
+        let out = g.step(k as f64 * dt, &own, psi_los, 7.0, &[track], &[]);
         let tau: Tau = pid.compute(&p, &os, out.heading_des_rad, out.surge_des_mps, 0.0, dt);
         os = os.rk4_step(&p, tau, Tau::default(), [0.0; 2], dt);
         ts[0] -= 7.0 * dt;

@@ -3,7 +3,7 @@
 //! directly.
 
 use crate::fallback::{Action, Fallback, FallbackPolicy, InCharge};
-use crate::ocp::{OcpInstance, OcpSettings};
+use crate::ocp::{crab_angle_rad, OcpInstance, OcpSettings};
 use crate::solver::{Nmpc, NmpcNewError, SolveReport};
 use fairway_model::geometry::wrap_pi;
 use fairway_model::params::VesselParams;
@@ -162,13 +162,22 @@ impl NmpcController {
         let estimate = inputs
             .disturbance
             .filter(|d| self.use_observer && d.healthy == 1)
-            .map(|d| d.tau_hat.to_array());
+            .map(|d| d.tau_hat.to_array())
+            .filter(|d| d.iter().all(|v| v.is_finite()));
+        let d = estimate.unwrap_or([0.0; 3]);
+        let settings = self.nmpc.settings();
+        // Guidance's heading is a course: the heading that makes it good under d (d = 0: none).
+        let crab = if settings.course_reference {
+            crab_angle_rad(&settings.model, d, guidance.surge_des_mps)
+        } else {
+            0.0
+        };
         let inst = OcpInstance::new(
             x0,
-            guidance.heading_des_rad,
+            guidance.heading_des_rad - crab,
             guidance.surge_des_mps,
             guidance.weight_mu,
-            estimate.unwrap_or([0.0; 3]),
+            d,
         );
         let report = self.nmpc.solve(&inst);
         let action = self.fallback.on_solve(report.applied());

@@ -157,7 +157,9 @@ impl<'a> OcpDump<'a> {
                 w: s.weights.w_diag(),
             },
             bounds: &s.bounds,
-            bounds_apply_to: "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}",
+            bounds_apply_to: "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}; a yaw-rate \
+                              bound no input sequence reaches is moved to the nearest reachable \
+                              yaw rate + 1e-3 rad/s (fairway_nmpc::qp::YawRateReach)",
             model: &s.model,
             integrator: "one classical RK4 step of dt_s per interval of the current-free model \
                          (fairway_model::dynamics::rk4_step, current 0), tau = [tau_u, 0, tau_r], \

@@ -45,7 +45,10 @@
 //! F = one classical RK4 step of dt of fairway_model::dynamics::state_derivative with no
 //!     current and tau = [tau_u, 0, tau_r]:  M nu' = tau + d - C(nu) nu - D(nu) nu
 //! bounds: U_max = 10 m/s, u_min = -2 m/s, r_max = 15 deg/s, tau_u in [-6550, 13100] N,
-//!         |tau_r| <= 2580 N m (the vessel's limits; `[nmpc] surge_min_mps` gives u_min)
+//!         |tau_r| <= 2580 N m (the vessel's limits; `[nmpc] surge_min_mps` gives u_min);
+//!         an r_max the inputs cannot reach at some stage is moved there to the nearest
+//!         reachable yaw rate (below, "Unreachable yaw-rate bounds")
+//! psi_ref = psi_des - beta(d): guidance's course made good under d (below, "a course")
 //! ```
 //!
 //! # Choices where the paper leaves room
@@ -71,11 +74,39 @@
 //! - **Bounds on k = 1..N only.** `x_0` is the measurement; a measured state just outside a bound
 //!   (noise, model error) must not make the problem infeasible. Sway and position are
 //!   unbounded. As in the paper there is no terminal cost, so `tau_{N-1}` only pays `R`.
+//! - **Unreachable yaw-rate bounds are relaxed** (a departure from the paper's hard bound,
+//!   `OcpSettings::relax_unreachable_yaw_rate`, default on). Under scenario 5's waves the
+//!   plant's yaw moment reaches 3000 N m, more than the rudder's 2580 N m, and the boat turned
+//!   faster than `r_max` = 15 deg/s (up to 47 deg/s while the fallback spun it round). From
+//!   such a state no input reaches `|r_1| <= r_max` within one interval (the rudder slows the
+//!   boat by about 2 deg/s per interval), so the hard QP is primal infeasible: all 19 failures
+//!   of the scenario-5 run were exactly those samples (a replay of the run's 720 recorded
+//!   instances gives the same 19 with hard bounds, none with the relaxation). The yaw rate's
+//!   linearised dynamics are scalar, so the QP computes, stage by stage, the interval of yaw
+//!   rates its inputs can reach, and moves a bound only where that interval misses it, to its
+//!   nearest end (plus 1e-3 rad/s, [`qp::YawRateReach`]). Where the paper's QP is feasible it
+//!   is unchanged (tested); otherwise the solution counter-steers fully until the yaw rate is
+//!   back inside. Unlike an L1 slack penalty (tried: same closed loop, but 2N more variables and
+//!   rows put 2-3 interior-point iterations on every solve), it costs nothing. The surge bounds
+//!   stay hard: from 10 m/s the reverse thrust and the drag brake by 5 m/s^2, so only a
+//!   disturbance beyond 20 kN could make them unreachable (then the fallback takes over).
+//! - **Guidance's heading is a course** (`OcpSettings::course_reference`, default on): the
+//!   OCP's heading reference is `psi_des - beta`, with `beta = atan2(v_ss, u_des)` the crab
+//!   angle of the model's steady drift under `d` ([`ocp::crab_angle_rad`]; `v_ss` balances the
+//!   sway damping against `d_Y`, 0 for d = 0; clamped to 30 deg, off below 0.5 m/s). LOS is a
+//!   course law: holding the LOS angle as a heading leaves `Delta tan(beta)` of cross-track error
+//!   under a side current (scenario 5's disturbances: 1.24 m/s of drift, a 10 deg crab angle,
+//!   12 m of offset for the observer-NMPC and the PID alike, 16 m for the NMPC with d = 0).
+//!   With the correction the observer-NMPC holds the path (0.4 m mean); without the estimate
+//!   nothing changes (d = 0 gives beta = 0), which is the comparison of the paper's section on
+//!   disturbance correction. The command's `heading_ref_rad` is the corrected reference.
 //! - **The yaw-rate reference is 0**: the paper's `x~` penalises `r` itself. The command's
 //!   `yaw_rate_ref_radps` is therefore 0; `heading_ref_rad` and `surge_ref_mps` are the
 //!   references of the OCP.
 //! - **d.** The observer's `tau_hat` when `DisturbanceEstimate::healthy == 1` (and the process
-//!   runs without `--no-observer`), else 0; a non-finite estimate counts as 0.
+//!   runs without `--no-observer`), else 0; a non-finite estimate counts as 0. `tau_hat` is in
+//!   the body frame and in newtons, the model's own units (the observer uses the same model,
+//!   `with_model_error(model_scale)`), so it enters `M nu' = tau + d - ...` as it is.
 //!
 //! # Real-time iteration
 //!
@@ -180,7 +211,8 @@
 //! disturbance     d = [X, Y, N] (N, N, N m), body frame, constant over the horizon
 //! weights         {q: diag(Q) with mu applied, r: diag(R) per N^2 and (N m)^2, w: diag(W)}
 //! bounds          {surge_mps, yaw_rate_radps, tau_surge_n, tau_yaw_nm: [min, max]}
-//! bounds_apply_to "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}"
+//! bounds_apply_to "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}; ..." (and how an
+//!                 unreachable yaw-rate bound is relaxed)
 //! model           fairway_model::params::VesselParams (mass_kg, inertia_z_kgm2, damping, ...)
 //! integrator      one RK4 step per interval of the current-free model, tau = [tau_u, 0, tau_r]
 //! initial_guess   {states: N+1 x 6, inputs: N x 2}: the shifted previous inputs (the states

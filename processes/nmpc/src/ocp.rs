@@ -151,6 +151,15 @@ pub struct OcpSettings {
     pub weights: Weights,
     /// Bounds.
     pub bounds: Bounds,
+    /// Relax the yaw-rate bound of a stage that no input sequence can reach to the nearest
+    /// reachable yaw rate (default true; false: the paper's hard bound, infeasible then). See
+    /// [`crate::qp::YawRateReach`].
+    pub relax_unreachable_yaw_rate: bool,
+    /// Read guidance's desired heading as a desired course over ground (default true): the
+    /// heading reference becomes `psi_des - beta(d)`, the crab angle of the model's steady
+    /// drift under the disturbance ([`crab_angle_rad`]); 0 for d = 0. False: the paper's
+    /// heading reference as it is.
+    pub course_reference: bool,
     /// The controller's model.
     pub model: VesselParams,
     /// RTI or SQP.
@@ -187,6 +196,8 @@ impl OcpSettings {
                 slack_yaw_rate: cfg.slack_weight_yaw_rate,
             },
             bounds: Bounds::from_vessel(&model, cfg.surge_min_mps),
+            relax_unreachable_yaw_rate: true,
+            course_reference: true,
             model,
             mode: cfg.mode,
             formulation: cfg.formulation,
@@ -284,6 +295,44 @@ impl OcpInstance {
             x[YAW_RATE],
         ]
     }
+}
+
+/// Fastest reference speed below which no crab angle is applied \[m/s\]: the course of a boat
+/// that hardly moves says nothing about its heading.
+pub const CRAB_MIN_SPEED_MPS: f64 = 0.5;
+/// Largest crab angle applied \[rad\] (30 deg).
+pub const CRAB_MAX_RAD: f64 = std::f64::consts::FRAC_PI_6;
+
+/// The sway speed at which the model's sway damping balances the sway disturbance `d_y`,
+/// going straight (`r = 0`): `(Y_v + Y_|v|v |v|) v = d_y` [m/s].
+pub fn steady_sway_mps(p: &VesselParams, d_y: f64) -> f64 {
+    let (a, b) = (p.sway_damping_linear, p.sway_damping_quadratic);
+    let f = d_y.abs();
+    let v = if b > 0.0 {
+        (-a + (a * a + 4.0 * b * f).sqrt()) / (2.0 * b)
+    } else if a > 0.0 {
+        f / a
+    } else {
+        0.0
+    };
+    v.copysign(d_y)
+}
+
+/// The crab angle `beta = atan2(v_ss, u_ref)` of the model's steady drift under `d`: the
+/// angle between course and heading when the boat holds `u_ref` straight ahead. The NMPC's
+/// model has no current; a current (and the steady sway push of wind and waves) reaches it
+/// only through `d`, as the sway force that holds the over-ground drift `v_ss`. LOS guidance
+/// asks for a course; holding `psi = chi_des` instead leaves the boat crabbing off the path by
+/// `Delta tan(beta)` (12 m for 10 deg at a 66.7 m lookahead). 0 below
+/// [`CRAB_MIN_SPEED_MPS`], clamped to [`CRAB_MAX_RAD`].
+pub fn crab_angle_rad(p: &VesselParams, d: [f64; 3], u_ref: f64) -> f64 {
+    let moving = u_ref.is_finite() && u_ref >= CRAB_MIN_SPEED_MPS;
+    if !moving || !d[1].is_finite() {
+        return 0.0;
+    }
+    steady_sway_mps(p, d[1])
+        .atan2(u_ref)
+        .clamp(-CRAB_MAX_RAD, CRAB_MAX_RAD)
 }
 
 /// A state and input trajectory over the horizon: `states[0..=N]`, `inputs[0..N]` (SI).
@@ -418,6 +467,46 @@ mod tests {
         let i = OcpInstance::new([0.0; NX], 0.0, 0.0, f64::NAN, [f64::NAN; 3]);
         assert_eq!(i.weight_mu, 0.0);
         assert_eq!(i.disturbance, [0.0; 3]);
+    }
+
+    #[test]
+    fn crab_angle_is_that_of_the_models_steady_drift_under_d() {
+        let p = VesselParams::telemetron();
+        assert_eq!(
+            crab_angle_rad(&p, [0.0; 3], 7.0),
+            0.0,
+            "d = 0: heading is course"
+        );
+        // The steady sway balances the damping, and the model, driven by d_Y alone going
+        // straight, settles there.
+        for d_y in [3358.0, -800.0] {
+            let v = steady_sway_mps(&p, d_y);
+            let damping = fairway_model::dynamics::damping(&p, [7.0, v, 0.0])[1];
+            assert!(
+                (damping - d_y).abs() < 1e-9 * d_y.abs(),
+                "{damping} vs {d_y}"
+            );
+            let mut x = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            for _ in 0..400 {
+                x = rk4::step(&p, &x, [0.0, 0.0], [0.0, d_y, 0.0], 0.5);
+            }
+            assert!((x[4] - v).abs() < 1e-6, "{} vs {v}", x[4]);
+            let beta = crab_angle_rad(&p, [0.0, d_y, 0.0], 7.0);
+            assert!((beta - v.atan2(7.0)).abs() < 1e-12);
+            assert_eq!(
+                beta.signum(),
+                d_y.signum(),
+                "pushed to starboard: bow to port of course"
+            );
+        }
+        // Scenario 5's estimate: 1.25 m/s of drift, 10 deg at 7 m/s.
+        let beta = crab_angle_rad(&p, [0.0, 3358.0, 0.0], 7.0).to_degrees();
+        assert!((beta - 10.1).abs() < 0.1, "{beta}");
+        // Clamped, and off when (nearly) stopped or with nonsense.
+        assert_eq!(crab_angle_rad(&p, [0.0, 1e6, 0.0], 7.0), CRAB_MAX_RAD);
+        assert_eq!(crab_angle_rad(&p, [0.0, 3358.0, 0.0], 0.2), 0.0);
+        assert_eq!(crab_angle_rad(&p, [0.0, f64::NAN, 0.0], 7.0), 0.0);
+        assert_eq!(crab_angle_rad(&p, [0.0, 3358.0, 0.0], f64::NAN), 0.0);
     }
 
     #[test]

@@ -206,6 +206,75 @@ fn solve_timed(solver: &mut DefaultSolver<f64>) -> QpResult {
 const NS: usize = 4;
 /// Offset of the reduced state in the full one.
 const S0: usize = 2;
+/// How far beyond the nearest reachable yaw rate a relaxed bound lies \[rad/s\] (0.06 deg/s): the
+/// feasible set keeps an interior for the interior-point method.
+pub const YAW_RATE_RELAX_MARGIN: f64 = 1e-3;
+
+/// The yaw-rate bounds the QP imposes on `x_1..x_N`: the vessel's `[-r_max, r_max]`, except
+/// where no input sequence of the linearised dynamics can reach them.
+///
+/// The yaw rate's linearised dynamics are scalar and decoupled (the yaw row of the RK4
+/// Jacobians holds only `dr'/dr` and `dr'/dtau_r`, exact structural zeros, see
+/// [`crate::rk4`]): `dr_{k+1} = a_k dr_k + b_k dtau_r,k + c_k` with `c_k` the defect. So the
+/// set of yaw rates the QP can reach at stage `k + 1` while meeting every bound before it is an
+/// interval, propagated forward from the fixed `dr_0 = 0` over the input interval, and the hard
+/// QP is feasible in the yaw rate exactly when every propagated interval meets the bound. Where
+/// one misses it (turning faster than `r_max` with too little rudder left to slow down within
+/// one interval, or a disturbance moment beyond the rudder's), that stage's violated bound moves
+/// to the interval's nearest end plus [`YAW_RATE_RELAX_MARGIN`]; nothing else changes. So the
+/// QP is the paper's wherever the paper's is feasible, and otherwise it brings the yaw rate back
+/// as fast as the rudder allows.
+#[derive(Debug, Clone, Copy)]
+pub struct YawRateReach {
+    /// Reachable deviations `[lo, hi]` of the current stage.
+    delta: [f64; 2],
+    relax: bool,
+}
+
+impl YawRateReach {
+    /// At `x_0` (a fixed deviation of 0).
+    pub fn new(s: &OcpSettings) -> Self {
+        Self {
+            delta: [0.0; 2],
+            relax: s.relax_unreachable_yaw_rate,
+        }
+    }
+
+    /// The bounds `[min, max]` of the yaw rate of `x_{k+1}`, given stage `k`'s interval; moves
+    /// on to stage `k + 1`. Call for `k = 0, 1, .., N-1` in order.
+    pub fn next(
+        &mut self,
+        s: &OcpSettings,
+        guess: &Trajectory,
+        lin: &[Interval],
+        k: usize,
+    ) -> [f64; 2] {
+        let nominal = s.bounds.yaw_rate_radps;
+        if !self.relax {
+            return nominal;
+        }
+        let (a, b) = (lin[k].dx[YAW_RATE][YAW_RATE], lin[k].dtau[YAW_RATE][1]);
+        let [tlo, thi] = s.bounds.tau_yaw_nm;
+        let t = guess.inputs[k][1];
+        let r = guess.states[k + 1][YAW_RATE];
+        let c = lin[k].next[YAW_RATE] - r;
+        let ends = |x: f64, y: f64| [x.min(y), x.max(y)];
+        let from_state = ends(a * self.delta[0], a * self.delta[1]);
+        let from_input = ends(b * (tlo - t), b * (thi - t));
+        let lo = r + c + from_state[0] + from_input[0];
+        let hi = r + c + from_state[1] + from_input[1];
+        let mut bound = nominal;
+        if lo > nominal[1] {
+            bound[1] = lo + YAW_RATE_RELAX_MARGIN;
+        }
+        if hi < nominal[0] {
+            bound[0] = hi - YAW_RATE_RELAX_MARGIN;
+        }
+        self.delta = [lo.max(bound[0]) - r, hi.min(bound[1]) - r];
+        bound
+    }
+}
+
 /// Variables per stage in the fast formulation: `tau_k` (2) then `s_{k+1}` (4).
 const FAST_STAGE: usize = NU + NS;
 /// Structurally nonzero entries of `dF/dx` in the reduced rows/columns (psi, u, v, r): the yaw
@@ -505,13 +574,15 @@ fn fill_fast(
         }
     }
     let base = NS * n + 4 * n;
+    let mut reach = YawRateReach::new(s);
     for k in 1..=n {
         let x = &guess.states[k];
         let r0 = base + 4 * (k - 1);
+        let yaw_rate = reach.next(s, guess, lin, k - 1);
         d.b[r0] = bd.surge_mps[1] - x[SURGE];
         d.b[r0 + 1] = x[SURGE] - bd.surge_mps[0];
-        d.b[r0 + 2] = bd.yaw_rate_radps[1] - x[YAW_RATE];
-        d.b[r0 + 3] = x[YAW_RATE] - bd.yaw_rate_radps[0];
+        d.b[r0 + 2] = yaw_rate[1] - x[YAW_RATE];
+        d.b[r0 + 3] = x[YAW_RATE] - yaw_rate[0];
     }
 }
 
@@ -765,9 +836,11 @@ fn fill_literal(
         }
     }
     let mut row = NX * (n + 1);
+    let mut reach = YawRateReach::new(s);
     for k in 1..=n {
         let x = &guess.states[k];
-        for (i, [lo, hi]) in [(SURGE, bd.surge_mps), (YAW_RATE, bd.yaw_rate_radps)] {
+        let yaw_rate = reach.next(s, guess, lin, k - 1);
+        for (i, [lo, hi]) in [(SURGE, bd.surge_mps), (YAW_RATE, yaw_rate)] {
             d.b[row] = hi - x[i];
             d.b[row + 1] = x[i] - lo;
             row += 2;
@@ -987,6 +1060,65 @@ mod tests {
             let (_, viol) = crate::ocp::infeasibility(&s, &inst, &a);
             assert!(viol < 1e-6, "bound violation {viol}");
         }
+    }
+
+    #[test]
+    fn yaw_rate_relaxation_is_inactive_where_the_bound_is_reachable_and_minimal_where_not() {
+        let s = tight(40);
+        // The hard instances turn at the yaw-rate bound: reachable everywhere, nothing moves.
+        for psi_des in [100.0, -179.0, 5.0] {
+            let (_, g, lin) = hard(&s, psi_des);
+            let mut reach = YawRateReach::new(&s);
+            for k in 0..s.horizon {
+                assert_eq!(
+                    reach.next(&s, &g, &lin, k),
+                    s.bounds.yaw_rate_radps,
+                    "k {k}"
+                );
+            }
+        }
+        // 22 deg/s with 2000 N m pushing on: the upper bound moves, to just beyond the
+        // fastest slowing-down the rudder gives (full counter-rudder from x_0 on).
+        let x0 = [0.0, 0.0, 0.3, 6.0, -0.5, 22f64.to_radians()];
+        let inst = OcpInstance::new(x0, 80f64.to_radians(), 6.0, 0.0, [0.0, 1500.0, 2000.0]);
+        let mut g = initial_guess(&s, &inst);
+        let lin = linearise(&s, &inst, &mut g, true);
+        let mut reach = YawRateReach::new(&s);
+        let first = reach.next(&s, &g, &lin, 0);
+        let linear = lin[0].next[YAW_RATE] + lin[0].dtau[YAW_RATE][1] * (-2580.0 - g.inputs[0][1]);
+        assert_eq!(first[0], s.bounds.yaw_rate_radps[0]);
+        assert!(
+            (first[1] - YAW_RATE_RELAX_MARGIN - linear).abs() < 1e-12,
+            "{first:?} vs {linear}"
+        );
+        // (The linearisation's own reach; RK4 itself, 1e-4 rad/s away.)
+        let full = crate::rk4::step(
+            &s.model,
+            &x0,
+            [g.inputs[0][0], -2580.0],
+            inst.disturbance,
+            s.dt_s,
+        );
+        assert!(
+            (linear - full[YAW_RATE]).abs() < 1e-3 && full[YAW_RATE] > s.bounds.yaw_rate_radps[1]
+        );
+        // Both formulations solve it, to the same optimum.
+        let mut fast = FastQp::new(&s, &inst, &g, &lin).unwrap();
+        let mut lit = LiteralQp::new(&s, &inst, &g, &lin).unwrap();
+        assert_eq!(fast.solve().outcome, SolverOutcome::Solved);
+        assert_eq!(lit.solve().outcome, SolverOutcome::Solved);
+        let (mut a, mut b) = (g.clone(), g.clone());
+        fast.step_into(&g, &lin, &mut a);
+        lit.step_into(&g, &mut b);
+        let d = traj_diff(&a, &b);
+        assert!(d < 1e-5, "fast and literal differ by {d}");
+        // The paper's hard bound: infeasible in both.
+        let mut hard_s = s.clone();
+        hard_s.relax_unreachable_yaw_rate = false;
+        let mut fast = FastQp::new(&hard_s, &inst, &g, &lin).unwrap();
+        let mut lit = LiteralQp::new(&hard_s, &inst, &g, &lin).unwrap();
+        assert_eq!(fast.solve().outcome, SolverOutcome::Infeasible);
+        assert_eq!(lit.solve().outcome, SolverOutcome::Infeasible);
     }
 
     fn max_diff(a: &[f64], b: &[f64]) -> f64 {

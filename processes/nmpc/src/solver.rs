@@ -165,6 +165,12 @@ impl Nmpc {
         self.s.bounds = bounds;
     }
 
+    /// Switches the relaxation of unreachable yaw-rate bounds ([`crate::qp::YawRateReach`])
+    /// from the next solve on (false: the paper's hard bounds); the pattern is kept.
+    pub fn set_relax_unreachable_yaw_rate(&mut self, relax: bool) {
+        self.s.relax_unreachable_yaw_rate = relax;
+    }
+
     /// QP variables and constraint rows.
     pub fn qp_size(&self) -> (usize, usize) {
         self.qp.size()
@@ -585,6 +591,42 @@ mod tests {
         assert_eq!(n.plan().inputs[0], next_input);
         n.set_bounds(good);
         assert!(n.solve(&inst).applied());
+    }
+
+    #[test]
+    fn an_unreachable_yaw_rate_bound_is_relaxed_not_infeasible() {
+        // Turning at 22 deg/s with 2000 N m of disturbance moment pushing the turn on: the
+        // rudder's 2580 N m slows it by about 2 deg/s per interval, so |r_1| <= 15 deg/s is out of
+        // reach. The paper's hard bound is infeasible; the relaxed one counter-steers fully
+        // until the yaw rate is back inside, and keeps it there.
+        let x0 = [0.0, 0.0, 0.3, 6.0, -0.5, 22f64.to_radians()];
+        let inst = OcpInstance::new(x0, 80f64.to_radians(), 6.0, 0.0, [0.0, 1500.0, 2000.0]);
+        for mode in [NmpcMode::Rti, NmpcMode::Sqp] {
+            let mut n = Nmpc::new(settings(mode, 30)).unwrap();
+            n.set_relax_unreachable_yaw_rate(false);
+            let r = n.solve(&inst);
+            assert_eq!(r.outcome, SolverOutcome::Infeasible, "{mode:?}");
+            n.forget_guess();
+            n.set_relax_unreachable_yaw_rate(true);
+            let r = n.solve(&inst);
+            assert!(r.applied(), "{mode:?}: {r:?}");
+            let s = n.settings().clone();
+            let rmax = s.bounds.yaw_rate_radps[1];
+            let tau_max = s.bounds.tau_yaw_nm[1];
+            let p = n.prediction();
+            let back = p.states[1..]
+                .iter()
+                .position(|x| x[5] <= rmax + 1e-4)
+                .expect("the yaw rate gets back inside its bound");
+            assert!(back >= 2, "back inside at k = {}", back + 1);
+            for k in 0..back {
+                assert!(p.inputs[k][1] < -tau_max + 1.0, "k {k}: {:?}", p.inputs[k]);
+                assert!(p.states[k + 1][5] < p.states[k][5], "k {k}: slowing down");
+            }
+            for x in &p.states[back + 1..] {
+                assert!(x[5].abs() <= rmax + 1e-4, "{mode:?}: {x:?}");
+            }
+        }
     }
 
     #[test]

@@ -5,7 +5,8 @@
 //! LOS + the feedback-linearising PID, undisturbed and never manoeuvring for the own ship). The
 //! command is a zero-order hold: the latest one applies until a newer one arrives, and one older
 //! than `command_timeout_s` is dropped for zero force (the boat coasts to a stop rather than
-//! holding a stale rudder). Measured state is truth plus seeded white noise.
+//! holding a stale rudder). Measured state is truth plus seeded white noise. The target
+//! sensors ([`sensors`]: radar and AIS) see the targets from the own ship.
 //!
 //! No IPC and no clock here: [`ports`] ties it to the bus and chooses lockstep or realtime.
 //!
@@ -15,6 +16,7 @@
 #![warn(missing_docs)]
 
 pub mod ports;
+pub mod sensors;
 
 use fairway_model::dynamics::{equivalent_disturbance, saturate, Tau, VesselState};
 use fairway_model::environment::{current_body, EnvSample, Environment};
@@ -24,8 +26,8 @@ use fairway_model::params::VesselParams;
 use fairway_model::pid::FlshController;
 use fairway_scenario::{convert, Scenario};
 use fairway_types::{
-    AppliedForces, BodyForce, ControlCommand, ControllerKind, TargetShip, TargetShips,
-    TrueDisturbance, VesselStateSample, MAX_TARGETS,
+    AisReports, AppliedForces, BodyForce, ControlCommand, ControllerKind, RadarScan, TargetShip,
+    TargetShips, TrueDisturbance, VesselStateSample, MAX_TARGETS,
 };
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -111,6 +113,10 @@ pub struct PlantOutputs {
     pub disturbance: TrueDisturbance,
     /// True target states.
     pub targets: TargetShips,
+    /// The radar scan of this tick, on scan ticks only.
+    pub radar: Option<RadarScan>,
+    /// The AIS reports received at this tick, if any.
+    pub ais: Option<AisReports>,
 }
 
 /// The simulated world.
@@ -127,6 +133,8 @@ pub struct PlantSim {
     tick: u64,
     applied: AppliedForces,
     command: Option<(ControlCommand, u64)>,
+    target_sensors: sensors::TargetSensors,
+    sensed: sensors::SensorOutputs,
 }
 
 impl PlantSim {
@@ -163,6 +171,9 @@ impl PlantSim {
         }
         let mut noise = SensorNoise::new(&scenario.sensors);
         let measured = noise.measure(&own);
+        let mut target_sensors =
+            sensors::TargetSensors::new(&scenario.radar, &scenario.ais, &targets);
+        let sensed = target_sensors.sense(0, own.position(), measured.position(), &targets);
         Ok(Self {
             params,
             own,
@@ -175,6 +186,8 @@ impl PlantSim {
             tick: 0,
             applied: AppliedForces::default(),
             command: None,
+            target_sensors,
+            sensed,
         })
     }
 
@@ -248,6 +261,12 @@ impl PlantSim {
         self.tick += 1;
         self.env_now = self.env.step(t_s + self.dt_s, self.dt_s, &self.own);
         self.measured = self.noise.measure(&self.own);
+        self.sensed = self.target_sensors.sense(
+            self.sim_time_ns(),
+            self.own.position(),
+            self.measured.position(),
+            &self.targets,
+        );
         let mask = u32::from(applied.surge_n != commanded.surge_n)
             | (u32::from(applied.yaw_nm != commanded.yaw_nm) << 1);
         self.applied = AppliedForces {
@@ -307,6 +326,8 @@ impl PlantSim {
                 current_direction_rad: env.current_dir_rad,
             },
             targets,
+            radar: self.sensed.radar,
+            ais: self.sensed.ais,
         }
     }
 }

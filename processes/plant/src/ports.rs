@@ -6,8 +6,9 @@ use fairway_transport::health::HealthReporter;
 use fairway_transport::lockstep::{LockstepCoordinator, LockstepError};
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
 use fairway_types::{
-    services, AppliedForces, ClockMode as WireClock, ClockTick, ControlCommand, HealthState,
-    ProcessRole, TargetShips, TrueDisturbance, VesselStateSample, TICK_FLAG_FINAL,
+    services, AisReports, AppliedForces, ClockMode as WireClock, ClockTick, ControlCommand,
+    HealthState, ProcessRole, RadarScan, TargetShips, TrueDisturbance, VesselStateSample,
+    TICK_FLAG_FINAL,
 };
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -32,6 +33,8 @@ pub struct PlantPorts {
     truth: Pub<VesselStateSample>,
     disturbance: Pub<TrueDisturbance>,
     targets: Pub<TargetShips>,
+    radar: Pub<RadarScan>,
+    ais: Pub<AisReports>,
     command: Sub<ControlCommand>,
 }
 
@@ -49,6 +52,8 @@ impl PlantPorts {
             truth: bus.publisher(services::TRUTH_OWNSHIP)?,
             disturbance: bus.publisher(services::TRUTH_DISTURBANCE)?,
             targets: bus.publisher(services::TRUTH_TARGETS)?,
+            radar: bus.publisher(services::RADAR)?,
+            ais: bus.publisher(services::AIS)?,
             command: bus.subscriber(services::CONTROL_COMMAND, 1)?,
             bus,
         })
@@ -61,6 +66,13 @@ impl PlantPorts {
         self.targets.send(stamp, &out.targets)?;
         self.applied.send(stamp, &out.applied)?;
         self.state.send(stamp, &out.measured)?;
+        // Sensor samples only on the ticks where a scan or a report happens.
+        if let Some(scan) = &out.radar {
+            self.radar.send(stamp, scan)?;
+        }
+        if let Some(reports) = &out.ais {
+            self.ais.send(stamp, reports)?;
+        }
         // The tick goes last: whoever wakes on it finds the tick's samples already buffered.
         self.clock.send(stamp, &tick)?;
         Ok(())

@@ -1,6 +1,8 @@
 //! Turns received samples into [`RunData`] for the summary and the plots (no IPC here).
 
-use crate::run_data::{OwnSample, RefSample, RunData, TargetSample, TargetTrack};
+use crate::run_data::{
+    EncounterSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack, TrackFix,
+};
 use fairway_scenario::Scenario;
 use fairway_types::{
     ColregStatus, ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole,
@@ -163,6 +165,34 @@ impl Collector {
     ) -> (RunData, BTreeMap<&'static str, ProcessHealth>) {
         self.run.wall_time_s = wall_time_s;
         self.run.completed = completed;
+        self.run.encounters = self
+            .colreg_status
+            .iter()
+            .flat_map(|(t_ns, c)| {
+                c.valid().iter().map(move |e| EncounterSample {
+                    t_s: *t_ns as f64 * NS,
+                    track_id: e.track_id,
+                    mmsi: e.mmsi,
+                    situation: e.situation,
+                    role: e.role,
+                    acting: e.acting != 0,
+                    range_m: e.range_m,
+                    tcpa_s: e.tcpa_s,
+                })
+            })
+            .collect();
+        self.run.track_fixes = self
+            .track_lists
+            .iter()
+            .flat_map(|(t_ns, l)| {
+                l.valid().iter().map(move |t| TrackFix {
+                    t_s: *t_ns as f64 * NS,
+                    track_id: t.id,
+                    north_m: t.north_m,
+                    east_m: t.east_m,
+                })
+            })
+            .collect();
         (self.run, self.health)
     }
 }

@@ -19,7 +19,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::run_data::{RunData, TargetSample};
+use crate::run_data::{EncounterSample, OwnSample, RunData, TargetSample};
 
 /// Hull length of the Telemetron, the own ship of the paper's scenarios \[m\].
 pub const TELEMETRON_LENGTH_M: f64 = 8.45;
@@ -164,6 +164,8 @@ pub struct Summary {
     pub targets: Vec<TargetSummary>,
     /// The lines the flags above were judged against.
     pub thresholds: Thresholds,
+    /// One entry per COLREG encounter guidance reported, in order of detection ([`colregs`]).
+    pub colregs: Vec<ColregSummary>,
 }
 
 impl Summary {
@@ -240,7 +242,218 @@ pub fn summarize(run: &RunData, th: &Thresholds) -> Summary {
         cross_track_error_m,
         targets,
         thresholds: *th,
+        colregs: colregs(run).0,
     }
+}
+
+/// A course change at least this large counts as a turn \[deg\]: above the 2 deg a detectable
+/// change needs (method.md section 9) and clear of the yaw waves cause.
+pub const TURN_MIN_DEG: f64 = 5.0;
+
+/// What the own ship did in one COLREG encounter, as the summary's `colregs` reports it.
+///
+/// An encounter is one stretch of time in which guidance classified one track with one
+/// situation (from its detection within `colreg_range_m` until the pair has passed and opened;
+/// guidance latches the situation meanwhile).
+///
+/// - `id`: the scenario target the track is: its MMSI when AIS identified it (and a target has
+///   that id), else the true target nearest to the track's reported position at the
+///   encounter's closest range, else (no track positions logged) the target whose true range
+///   best matches the range guidance saw then.
+/// - `first_action_s`: the first time the encounter's field acted on the reference (guidance's
+///   `acting` flag); `null` if it never did.
+/// - `max_course_change_deg` and `turn`: the own ship's true course over ground
+///   (heading + atan(v / u)) is compared with the course it held at the first action (at the
+///   detection, when it never acted), from then until the pair has passed: the first
+///   classification at or after that time whose predicted closest approach is behind the pair
+///   (TCPA <= 0), else the end of the encounter. `max_course_change_deg` is the largest
+///   deviation in magnitude (>= 0); `turn` is the side of the first deviation of at least
+///   [`TURN_MIN_DEG`], `starboard` (clockwise) or `port` (the way the boat turned to act; its
+///   return to the path comes after), or `none` if the course stayed within it.
+/// - `cpa_m`: the realised closest approach to that target over the run (as in `targets`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ColregSummary {
+    /// Scenario target id (`null` when no target could be associated).
+    pub id: Option<u32>,
+    /// The tracker's track id (extra key).
+    pub track_id: u32,
+    /// `head-on`, `overtaking`, `being-overtaken`, `crossing-give-way` or `crossing-stand-on`.
+    pub situation: &'static str,
+    /// `give-way` or `stand-on`.
+    pub role: &'static str,
+    /// When guidance first classified the encounter \[s\] (extra key).
+    pub detected_s: f64,
+    /// First time the encounter's field acted \[s\].
+    pub first_action_s: Option<f64>,
+    /// Largest course deviation from the course held at the first action \[deg\].
+    pub max_course_change_deg: f64,
+    /// `starboard`, `port` or `none`.
+    pub turn: &'static str,
+    /// Realised closest approach to the target \[m\].
+    pub cpa_m: Option<f64>,
+}
+
+fn situation_name(code: u32) -> Option<&'static str> {
+    Some(match code {
+        1 => "head-on",
+        2 => "overtaking",
+        3 => "being-overtaken",
+        4 => "crossing-give-way",
+        5 => "crossing-stand-on",
+        _ => return None,
+    })
+}
+
+fn role_name(code: u32) -> Option<&'static str> {
+    Some(match code {
+        1 => "give-way",
+        2 => "stand-on",
+        _ => return None,
+    })
+}
+
+/// The `colregs` entries of a run, and the number of classification samples skipped for an
+/// unknown situation or role code or a non-finite time. See [`ColregSummary`] for the
+/// definitions. Never panics.
+pub fn colregs(run: &RunData) -> (Vec<ColregSummary>, usize) {
+    let mut skipped = 0;
+    // Encounters per track: consecutive samples of one situation.
+    let mut open: std::collections::BTreeMap<u32, Vec<EncounterSample>> = Default::default();
+    let mut done: Vec<Vec<EncounterSample>> = Vec::new();
+    for e in &run.encounters {
+        if !e.t_s.is_finite() || (e.situation != 0 && role_name(e.role).is_none()) {
+            skipped += 1;
+            continue;
+        }
+        if e.situation != 0 && situation_name(e.situation).is_none() {
+            skipped += 1;
+            continue;
+        }
+        let same = open
+            .get(&e.track_id)
+            .is_some_and(|v| v.last().is_some_and(|l| l.situation == e.situation));
+        if !same {
+            if let Some(v) = open.remove(&e.track_id) {
+                done.push(v);
+            }
+            if e.situation != 0 {
+                open.insert(e.track_id, vec![*e]);
+            }
+        } else if let Some(v) = open.get_mut(&e.track_id) {
+            v.push(*e);
+        }
+    }
+    done.extend(open.into_values());
+    done.sort_by(|a, b| {
+        a[0].t_s
+            .total_cmp(&b[0].t_s)
+            .then(a[0].track_id.cmp(&b[0].track_id))
+    });
+    let out = done
+        .iter()
+        .map(|samples| summarize_encounter(run, samples))
+        .collect();
+    (out, skipped)
+}
+
+/// One encounter's entry; `samples` is non-empty, of one track and one situation, in time
+/// order.
+fn summarize_encounter(run: &RunData, samples: &[EncounterSample]) -> ColregSummary {
+    let first = samples[0];
+    let end_s = samples[samples.len() - 1].t_s;
+    let target = associate(run, samples);
+    let cpa = target.and_then(|t| closest_approach(run, &t.samples));
+    let first_action_s = samples.iter().find(|e| e.acting).map(|e| e.t_s);
+    let t0 = first_action_s.unwrap_or(first.t_s);
+    let t_pass = samples
+        .iter()
+        .find(|e| e.t_s >= t0 && e.tcpa_s <= 0.0)
+        .map_or(end_s, |e| e.t_s);
+    let held = own_at_time(&run.own, t0).and_then(course_over_ground);
+    let (mut extreme, mut first_turn) = (0.0_f64, None);
+    if let Some(held) = held {
+        for s in run.own.iter().filter(|s| s.t_s >= t0 && s.t_s <= t_pass) {
+            if let Some(c) = course_over_ground(s) {
+                let d = wrap_deg(c - held);
+                extreme = extreme.max(d.abs());
+                if first_turn.is_none() && d.abs() >= TURN_MIN_DEG {
+                    first_turn = Some(if d > 0.0 { "starboard" } else { "port" });
+                }
+            }
+        }
+    }
+    ColregSummary {
+        id: target.map(|t| t.id),
+        track_id: first.track_id,
+        situation: situation_name(first.situation).unwrap_or("unknown"),
+        role: role_name(first.role).unwrap_or("unknown"),
+        detected_s: first.t_s,
+        first_action_s,
+        max_course_change_deg: extreme,
+        turn: first_turn.unwrap_or("none"),
+        cpa_m: cpa.map(|(d, _)| d),
+    }
+}
+
+/// The scenario target an encounter's track is (see [`ColregSummary`]).
+fn associate<'a>(
+    run: &'a RunData,
+    samples: &[EncounterSample],
+) -> Option<&'a crate::run_data::TargetTrack> {
+    if let Some(t) = samples
+        .iter()
+        .find(|e| e.mmsi != 0)
+        .and_then(|e| run.targets.iter().find(|t| t.id == e.mmsi))
+    {
+        return Some(t);
+    }
+    let closest = samples
+        .iter()
+        .filter(|e| e.range_m.is_finite())
+        .min_by(|a, b| a.range_m.total_cmp(&b.range_m))?;
+    let t_s = closest.t_s;
+    let fix = run
+        .track_fixes
+        .iter()
+        .filter(|f| f.track_id == closest.track_id && (f.t_s - t_s).abs() <= 1.0)
+        .min_by(|a, b| (a.t_s - t_s).abs().total_cmp(&(b.t_s - t_s).abs()));
+    let score = |t: &crate::run_data::TargetTrack| -> Option<f64> {
+        let p = target_position_at(&t.samples, t_s)?;
+        match fix {
+            Some(f) => Some(dist(p, [f.north_m, f.east_m])),
+            None => {
+                let own = own_at_time(&run.own, t_s)?;
+                Some((dist(p, [own.north_m, own.east_m]) - closest.range_m).abs())
+            }
+        }
+    };
+    run.targets
+        .iter()
+        .filter_map(|t| score(t).filter(|d| d.is_finite()).map(|d| (t, d)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(t, _)| t)
+}
+
+/// The own sample nearest in time to `t_s`.
+fn own_at_time(own: &[OwnSample], t_s: f64) -> Option<&OwnSample> {
+    let i = own.partition_point(|s| s.t_s < t_s);
+    let after = own.get(i);
+    let before = i.checked_sub(1).and_then(|j| own.get(j));
+    match (before, after) {
+        (Some(b), Some(a)) => Some(if t_s - b.t_s <= a.t_s - t_s { b } else { a }),
+        (b, a) => b.or(a),
+    }
+}
+
+/// Course over ground \[deg\] of an own sample, `None` when not finite or at rest.
+fn course_over_ground(s: &OwnSample) -> Option<f64> {
+    let c = s.heading_rad.to_degrees() + s.sway_mps.atan2(s.surge_mps).to_degrees();
+    (c.is_finite() && s.surge_mps.hypot(s.sway_mps) > 0.1).then_some(c)
+}
+
+/// An angle difference wrapped to \[-180, 180) \[deg\].
+fn wrap_deg(d: f64) -> f64 {
+    (d + 180.0).rem_euclid(360.0) - 180.0
 }
 
 /// Minimum centre distance to a target and its own-sample time, `(distance_m, t_s)`.
@@ -683,5 +896,196 @@ mod grounding_tests {
         assert!(!grounded);
         assert!(min.unwrap() > 50.0, "{min:?}");
         assert_eq!(grounding(&run_through(&[]), &hazards), (false, None));
+    }
+}
+
+#[cfg(test)]
+mod colreg_tests {
+    use super::*;
+    use crate::run_data::{OwnSample, TargetTrack, TrackFix};
+
+    /// Own ship at 5 m/s from the origin, heading North but `turn_deg` to starboard between
+    /// 40 s and 120 s (course changes at once), 1 s samples to 300 s.
+    fn own_with_turn(turn_deg: f64) -> Vec<OwnSample> {
+        let (mut n, mut e) = (0.0, 0.0);
+        (0..=300)
+            .map(|k| {
+                let t_s = k as f64;
+                let psi = if (40.0..120.0).contains(&t_s) {
+                    turn_deg.to_radians()
+                } else {
+                    0.0
+                };
+                let s = OwnSample {
+                    t_s,
+                    north_m: n,
+                    east_m: e,
+                    heading_rad: psi,
+                    surge_mps: 5.0,
+                    ..Default::default()
+                };
+                n += 5.0 * psi.cos();
+                e += 5.0 * psi.sin();
+                s
+            })
+            .collect()
+    }
+
+    /// A target on a straight line: at `start` (N, E) at t = 0, velocity `v` (N, E).
+    fn straight_target(id: u32, start: [f64; 2], v: [f64; 2]) -> TargetTrack {
+        TargetTrack {
+            id,
+            samples: (0..=300)
+                .map(|k| {
+                    let t = k as f64;
+                    TargetSample {
+                        t_s: t,
+                        north_m: start[0] + v[0] * t,
+                        east_m: start[1] + v[1] * t,
+                        ..Default::default()
+                    }
+                })
+                .collect(),
+            ..Default::default()
+        }
+    }
+
+    /// Guidance's classification of track `track_id` (as `target`), every second of `span`,
+    /// acting within `acting`; ranges from the true states.
+    fn classified(
+        run: &RunData,
+        target: usize,
+        track_id: u32,
+        mmsi: u32,
+        (situation, role): (u32, u32),
+        span: std::ops::Range<usize>,
+        acting: std::ops::Range<usize>,
+    ) -> Vec<EncounterSample> {
+        span.map(|k| {
+            let o = &run.own[k];
+            let p = target_position_at(&run.targets[target].samples, o.t_s).unwrap();
+            // The pair passes about when the target comes abeam (it runs South, the own ship
+            // North).
+            EncounterSample {
+                t_s: o.t_s,
+                track_id,
+                mmsi,
+                situation,
+                role,
+                acting: acting.contains(&k),
+                range_m: dist(p, [o.north_m, o.east_m]),
+                tcpa_s: (p[0] - o.north_m) / 10.0,
+            }
+        })
+        .collect()
+    }
+
+    /// Target 1 head-on on the own ship's track, and target 2 crossing far off.
+    fn head_on_run(turn_deg: f64) -> RunData {
+        RunData {
+            own: own_with_turn(turn_deg),
+            targets: vec![
+                straight_target(2, [3000.0, -2500.0], [0.0, 5.0]),
+                straight_target(1, [1500.0, 0.0], [-5.0, 0.0]),
+            ],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_starboard_turn_is_measured_from_the_course_at_first_action() {
+        let mut run = head_on_run(30.0);
+        // Track 17, no MMSI: associated by range. Acting from 39 s (the last second on the old course) to 110 s.
+        run.encounters = classified(&run, 1, 17, 0, (1, 1), 20..200, 39..110);
+        let (c, skipped) = colregs(&run);
+        assert_eq!(skipped, 0);
+        assert_eq!(c.len(), 1, "{c:?}");
+        let e = &c[0];
+        assert_eq!(e.id, Some(1));
+        assert_eq!((e.situation, e.role), ("head-on", "give-way"));
+        assert_eq!((e.detected_s, e.first_action_s), (20.0, Some(39.0)));
+        assert_eq!(e.turn, "starboard");
+        assert!((e.max_course_change_deg - 30.0).abs() < 1e-9, "{e:?}");
+        let s = summarize(&run, &Thresholds::default());
+        let target = s.targets.iter().find(|t| t.id == 1).unwrap();
+        assert_eq!(e.cpa_m, target.cpa_m);
+        assert_eq!(s.colregs, c);
+        let json = serde_json::to_value(&s).unwrap();
+        for key in [
+            "id",
+            "situation",
+            "role",
+            "first_action_s",
+            "max_course_change_deg",
+            "turn",
+            "cpa_m",
+        ] {
+            assert!(json["colregs"][0].get(key).is_some(), "missing {key}");
+        }
+    }
+
+    #[test]
+    fn a_port_turn_and_no_turn_are_told_apart() {
+        let mut run = head_on_run(-20.0);
+        run.encounters = classified(&run, 1, 17, 0, (1, 1), 20..200, 39..110);
+        assert_eq!(colregs(&run).0[0].turn, "port");
+        // Stand-on that never acts and holds its course: no action, no turn.
+        let mut run = head_on_run(0.0);
+        run.encounters = classified(&run, 1, 17, 0, (5, 2), 20..200, 0..0);
+        let e = &colregs(&run).0[0];
+        assert_eq!(
+            (e.situation, e.role, e.turn),
+            ("crossing-stand-on", "stand-on", "none")
+        );
+        assert_eq!(e.first_action_s, None);
+        assert_eq!(e.max_course_change_deg, 0.0);
+    }
+
+    #[test]
+    fn the_target_is_found_by_mmsi_then_by_track_position() {
+        let mut run = head_on_run(30.0);
+        // The MMSI names target 2, whatever the ranges say.
+        run.encounters = classified(&run, 1, 17, 2, (1, 1), 20..200, 39..110);
+        assert_eq!(colregs(&run).0[0].id, Some(2));
+        // Without an MMSI, a logged track position next to target 2 decides.
+        run.encounters = classified(&run, 1, 17, 0, (1, 1), 20..200, 39..110);
+        run.track_fixes = (0..=300)
+            .map(|k| {
+                let p = target_position_at(&run.targets[0].samples, k as f64).unwrap();
+                TrackFix {
+                    t_s: k as f64,
+                    track_id: 17,
+                    north_m: p[0] + 3.0,
+                    east_m: p[1] - 4.0,
+                }
+            })
+            .collect();
+        assert_eq!(colregs(&run).0[0].id, Some(2));
+    }
+
+    #[test]
+    fn encounters_split_on_a_new_situation_and_bad_codes_are_skipped() {
+        let mut run = head_on_run(30.0);
+        let mut samples = classified(&run, 1, 17, 0, (1, 1), 20..100, 40..60);
+        // A gap (situation none), then the same track classified again as crossing.
+        samples.extend(classified(&run, 1, 17, 0, (0, 0), 100..110, 0..0));
+        samples.extend(classified(&run, 1, 17, 0, (4, 1), 110..150, 0..0));
+        let mut bad = samples[5];
+        bad.situation = 99;
+        samples.insert(6, bad);
+        let mut nan = samples[7];
+        nan.t_s = f64::NAN;
+        samples.insert(8, nan);
+        run.encounters = samples;
+        let (c, skipped) = colregs(&run);
+        assert_eq!(skipped, 2);
+        assert_eq!(
+            c.iter().map(|e| e.situation).collect::<Vec<_>>(),
+            ["head-on", "crossing-give-way"]
+        );
+        assert_eq!(c[1].detected_s, 110.0);
+        assert_eq!(c[1].first_action_s, None);
+        // Nothing logged: no entries.
+        assert!(colregs(&RunData::default()).0.is_empty());
     }
 }

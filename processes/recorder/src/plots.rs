@@ -27,6 +27,7 @@ use plotters::prelude::*;
 use plotters::style::register_font;
 
 use crate::run_data::RunData;
+use fairway_charts::{FeatureClass, Hazards};
 
 /// Environment variable naming a TrueType font file to use instead of [`FONT_CANDIDATES`].
 pub const FONT_ENV: &str = "FAIRWAY_PLOT_FONT";
@@ -52,6 +53,9 @@ const OWN_COLOR: RGBColor = RGBColor(20, 60, 220);
 const OWN_PATH_COLOR: RGBColor = RGBColor(70, 70, 90);
 const REF_COLOR: RGBColor = RGBColor(220, 30, 30);
 const GRID_COLOR: RGBColor = RGBColor(225, 225, 225);
+const LAND_COLOR: RGBColor = RGBColor(165, 150, 120);
+const SHALLOW_COLOR: RGBColor = RGBColor(190, 215, 235);
+const HAZARD_MARK_COLOR: RGBColor = RGBColor(90, 75, 55);
 const TARGET_COLORS: [RGBColor; 5] = [
     RGBColor(220, 20, 20),
     RGBColor(255, 140, 0),
@@ -112,9 +116,24 @@ pub fn text_available() -> bool {
 /// ## Errors
 /// [`PlotError::Draw`] if the image cannot be drawn or written.
 pub fn plot_trajectory(run: &RunData, path: &Path) -> Result<(), PlotError> {
+    plot_trajectory_on_chart(run, None, path)
+}
+
+/// As [`plot_trajectory`], over the grounding hazards of a chart when `hazards` is given: hazard
+/// areas filled (even-odd, holes kept), land and shore darker, water shallower than the safety
+/// depth lighter, hazard lines and points dark; clipped to the plotted window, which the
+/// trajectories alone decide.
+///
+/// ## Errors
+/// [`PlotError::Draw`] if the image cannot be drawn or written.
+pub fn plot_trajectory_on_chart(
+    run: &RunData,
+    hazards: Option<&Hazards>,
+    path: &Path,
+) -> Result<(), PlotError> {
     let text = text_available();
     let root = BitMapBackend::new(path, TRAJECTORY_SIZE_PX).into_drawing_area();
-    render_trajectory(&root, run, text)
+    render_trajectory(&root, run, hazards, text)
         .and_then(|()| root.present())
         .map_err(|e| draw_error(path, e))
 }
@@ -260,6 +279,7 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoor
 fn render_trajectory<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     run: &RunData,
+    hazards: Option<&Hazards>,
     text: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
@@ -337,6 +357,27 @@ fn render_trajectory<DB: DrawingBackend>(
     }
 
     let mut has_legend = false;
+    if let Some(h) = hazards {
+        let drawn = draw_hazards(&mut chart, h, &origin, &x_range, &y_range)?;
+        for (present, label, color) in [
+            (drawn.0, "land, shore".to_string(), LAND_COLOR),
+            (
+                drawn.1,
+                format!("shallower than {:.1} m", h.safety_depth_m()),
+                SHALLOW_COLOR,
+            ),
+        ] {
+            if present {
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled())
+                    });
+                has_legend = true;
+            }
+        }
+    }
     for (k, (id, track, path)) in targets.iter().enumerate() {
         let color = TARGET_COLORS[k % TARGET_COLORS.len()];
         if !path.is_empty() {
@@ -425,6 +466,113 @@ fn render_trajectory<DB: DrawingBackend>(
             .draw()?;
     }
     Ok(())
+}
+
+/// Fills the hazard areas of `hazards` inside the window `x` x `y` (chart coordinates) row by
+/// row of pixels (even-odd over each area's rings, so holes stay open), shallow water first and
+/// land over it, then the hazard lines and points. Returns whether any land / any shallow water
+/// was drawn.
+fn draw_hazards<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    hazards: &Hazards,
+    origin: &Origin,
+    x: &Range<f64>,
+    y: &Range<f64>,
+) -> Result<(bool, bool), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (w_px, h_px) = chart.plotting_area().dim_in_pixel();
+    let (w, h) = (w_px.max(1) as usize, h_px.max(1) as usize);
+    let pixels = chart.plotting_area().strip_coord_spec();
+    let dx = (x.end - x.start) / w as f64;
+    let dy = (y.end - y.start) / h as f64;
+    // North of the centre of pixel row j, and the pixel column of an East.
+    let row_north = |j: usize| y.end - (j as f64 + 0.5) * dy + origin.north_m;
+    let col_of = |east_m: f64| (east_m - origin.east_m - x.start) / dx - 0.5;
+    let window_n = (y.start + origin.north_m, y.end + origin.north_m);
+    let window_e = (x.start + origin.east_m, x.end + origin.east_m);
+    let is_land = |c: FeatureClass| matches!(c, FeatureClass::Land | FeatureClass::Shore);
+    let mut rows: Vec<Vec<f64>> = vec![Vec::new(); h];
+    let mut drawn = (false, false);
+    for land in [false, true] {
+        let color = if land { LAND_COLOR } else { SHALLOW_COLOR };
+        for area in hazards.areas().iter().filter(|a| is_land(a.class) == land) {
+            let points = area.rings.iter().flat_map(|r| r.points.iter());
+            let Some([n0, n1, e0, e1]) = bounds_of(points.map(|p| (p[0], p[1]))) else {
+                continue;
+            };
+            if n1 < window_n.0 || n0 > window_n.1 || e1 < window_e.0 || e0 > window_e.1 {
+                continue;
+            }
+            rows.iter_mut().for_each(Vec::clear);
+            for ring in &area.rings {
+                let n = ring.points.len();
+                for i in 0..n {
+                    let (a, b) = (ring.points[i], ring.points[(i + 1) % n]);
+                    if a[0] == b[0] || !(a[0].is_finite() && b[0].is_finite()) {
+                        continue;
+                    }
+                    let (lo, hi) = (a[0].min(b[0]), a[0].max(b[0]));
+                    // Rows whose centre lies in [lo, hi).
+                    let j_first = ((y.end + origin.north_m - hi) / dy - 0.5).ceil().max(0.0);
+                    let j_last = ((y.end + origin.north_m - lo) / dy - 0.5).floor();
+                    if j_last < 0.0 || j_first >= h as f64 {
+                        continue;
+                    }
+                    let (first, last) = (j_first as usize, (j_last as usize).min(h - 1));
+                    for (j, row) in rows.iter_mut().enumerate().take(last + 1).skip(first) {
+                        let north = row_north(j);
+                        if (a[0] > north) != (b[0] > north) {
+                            let east = a[1] + (north - a[0]) * (b[1] - a[1]) / (b[0] - a[0]);
+                            row.push(col_of(east));
+                        }
+                    }
+                }
+            }
+            for (j, xs) in rows.iter_mut().enumerate() {
+                xs.sort_by(f64::total_cmp);
+                for pair in xs.chunks_exact(2) {
+                    let from = pair[0].ceil().max(0.0);
+                    let to = pair[1].floor().min(w as f64 - 1.0);
+                    if from > to {
+                        continue;
+                    }
+                    let j = j as i32;
+                    pixels.draw(&Rectangle::new(
+                        [(from as i32, j), (to as i32 + 1, j + 1)],
+                        color.filled(),
+                    ))?;
+                    if land {
+                        drawn.0 = true;
+                    } else {
+                        drawn.1 = true;
+                    }
+                }
+            }
+        }
+    }
+    let inside = |p: &[f64; 2]| {
+        (window_n.0..=window_n.1).contains(&p[0]) && (window_e.0..=window_e.1).contains(&p[1])
+    };
+    let mark = HAZARD_MARK_COLOR.stroke_width(2);
+    for line in hazards.lines() {
+        for seg in line.points.windows(2) {
+            if inside(&seg[0]) || inside(&seg[1]) {
+                let pts = seg.iter().filter_map(|p| origin.xy(p[0], p[1]));
+                chart.draw_series(std::iter::once(PathElement::new(
+                    pts.collect::<Vec<_>>(),
+                    mark,
+                )))?;
+            }
+        }
+    }
+    chart.draw_series(
+        hazards
+            .points()
+            .iter()
+            .filter(|p| inside(&p.point))
+            .filter_map(|p| origin.xy(p.point[0], p.point[1]))
+            .map(|p| Circle::new(p, 3, HAZARD_MARK_COLOR.filled())),
+    )?;
+    Ok(drawn)
 }
 
 fn draw_start_end<DB: DrawingBackend>(
@@ -912,7 +1060,7 @@ mod tests {
             let mut buf = vec![0u8; (w * h * 3) as usize];
             {
                 let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-                render_trajectory(&root, &run, false).unwrap();
+                render_trajectory(&root, &run, None, false).unwrap();
                 root.present().unwrap();
             }
             // Something other than the white background was drawn (grid, frame).
@@ -1051,6 +1199,57 @@ mod tests {
         assert_eq!(heading_triangle(PI / 2.0)[0], (11, 0)); // East is right.
     }
 
+    #[test]
+    fn the_chart_is_drawn_inside_the_window_only() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/charts/archipelago.geojson");
+        let hazards = fairway_charts::Chart::load(&path, &Default::default())
+            .unwrap()
+            .hazards();
+        // A straight run past Storholmen (land round N 1750, E 700, in its shallow rim) and the
+        // shoal (N 1000, E 200).
+        let run_past = |from: [f64; 2], to: [f64; 2]| RunData {
+            own: (0..=100)
+                .map(|k| {
+                    let s = k as f64 / 100.0;
+                    OwnSample {
+                        t_s: k as f64,
+                        north_m: from[0] + s * (to[0] - from[0]),
+                        east_m: from[1] + s * (to[1] - from[1]),
+                        ..Default::default()
+                    }
+                })
+                .collect(),
+            own_waypoints: vec![from, to],
+            ..Default::default()
+        };
+        let count = |run: &RunData| {
+            let (w, h) = TRAJECTORY_SIZE_PX;
+            let mut buf = vec![0u8; (w * h * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+                render_trajectory(&root, run, Some(&hazards), false).unwrap();
+                root.present().unwrap();
+            }
+            let n = |c: RGBColor| {
+                buf.chunks_exact(3)
+                    .filter(|p| *p == [c.0, c.1, c.2])
+                    .count()
+            };
+            (n(LAND_COLOR), n(SHALLOW_COLOR))
+        };
+        let (land, shallow) = count(&run_past([800.0, 100.0], [2400.0, 100.0]));
+        assert!(
+            land > 1000 && shallow > 1000,
+            "land {land}, shallow {shallow}"
+        );
+        // Far out in open water in the south-west: nothing of the islets shows.
+        assert_eq!(
+            count(&run_past([-400.0, -1400.0], [-300.0, -1300.0])),
+            (0, 0)
+        );
+    }
+
     /// Writes sample plots to /tmp/fairway-recorder-sample for a visual check:
     /// `cargo test --release -p fairway-recorder -- --ignored write_sample_plots`.
     #[test]
@@ -1061,7 +1260,7 @@ mod tests {
         write_both(&synthetic_run(true, true), dir);
         let no_text = dir.join("trajectory-no-text.png");
         let root = BitMapBackend::new(&no_text, TRAJECTORY_SIZE_PX).into_drawing_area();
-        render_trajectory(&root, &synthetic_run(true, true), false).unwrap();
+        render_trajectory(&root, &synthetic_run(true, true), None, false).unwrap();
         root.present().unwrap();
     }
 }

@@ -5,7 +5,7 @@ use crate::collect::Collector;
 use crate::controller_stats;
 use crate::log::{LogHeader, LogWriteError, McapLog, PendingMessage, TickOrderer, TopicDef};
 use crate::metrics::{summarize, Thresholds};
-use crate::plots::{plot_states, plot_trajectory};
+use crate::plots::{plot_states, plot_trajectory_on_chart};
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::lockstep::LockstepParticipant;
 use fairway_transport::{health::HealthReporter, type_name_of, Bus, BusError, Sub, Wire};
@@ -341,14 +341,23 @@ fn write_outputs(
     let observer =
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
     let (mut run, health) = collector.finish(wall_time_s, completed);
-    match fairway_scenario::convert::chart_hazards(scenario) {
-        Ok(Some(hazards)) => {
-            let (grounded, min_m) = crate::metrics::grounding(&run, &hazards);
-            run.grounded = Some(grounded);
-            run.min_grounding_distance_m = min_m;
+    let hazards = match fairway_scenario::convert::chart_hazards(scenario) {
+        Ok(h) => h,
+        Err(e) => {
+            tracing::error!("grounding metrics left null, chart not drawn: {e}");
+            None
         }
-        Ok(None) => {}
-        Err(e) => tracing::error!("grounding metrics left null: {e}"),
+    };
+    if let Some(h) = &hazards {
+        let (grounded, min_m) = crate::metrics::grounding(&run, h);
+        run.grounded = Some(grounded);
+        run.min_grounding_distance_m = min_m;
+    }
+    let (_, colregs_skipped) = crate::metrics::colregs(&run);
+    if colregs_skipped > 0 {
+        tracing::warn!(
+            "colregs: {colregs_skipped} classification samples skipped (bad code or time)"
+        );
     }
     let e = &scenario.evaluation;
     let thresholds = Thresholds {
@@ -388,7 +397,7 @@ fn write_outputs(
     for (name, result) in [
         (
             "trajectory.png",
-            plot_trajectory(&run, &out_dir.join("trajectory.png")),
+            plot_trajectory_on_chart(&run, hazards.as_ref(), &out_dir.join("trajectory.png")),
         ),
         ("states.png", plot_states(&run, &out_dir.join("states.png"))),
     ] {

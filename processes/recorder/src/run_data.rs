@@ -64,6 +64,40 @@ pub struct TargetTrack {
     pub waypoints: Vec<[f64; 2]>,
 }
 
+/// One track's COLREG classification by guidance at one time (from `fairway/guidance/colregs`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EncounterSample {
+    /// Simulation time \[s\].
+    pub t_s: f64,
+    /// Track id (the tracker's; the scenario id on the truth path).
+    pub track_id: u32,
+    /// MMSI of the track, 0 when unknown.
+    pub mmsi: u32,
+    /// `fairway_types::ColregSituation` as `u32` (0: none).
+    pub situation: u32,
+    /// `fairway_types::ColregRole` as `u32` (0: none).
+    pub role: u32,
+    /// The track's field acted on the reference.
+    pub acting: bool,
+    /// Range guidance saw \[m\].
+    pub range_m: f64,
+    /// Time to the predicted closest approach guidance saw, negative once past \[s\].
+    pub tcpa_s: f64,
+}
+
+/// One track position reported by the tracker (from `fairway/tracks`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TrackFix {
+    /// Simulation time \[s\].
+    pub t_s: f64,
+    /// Track id.
+    pub track_id: u32,
+    /// North position \[m\].
+    pub north_m: f64,
+    /// East position \[m\].
+    pub east_m: f64,
+}
+
 /// One finished (or aborted) simulation run, as the recorder collected it.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunData {
@@ -91,6 +125,10 @@ pub struct RunData {
     pub grounded: Option<bool>,
     /// Smallest distance from the own hull to a grounding hazard \[m\]; `None` while no chart check was made.
     pub min_grounding_distance_m: Option<f64>,
+    /// Guidance's COLREG classifications, in time order; may be empty.
+    pub encounters: Vec<EncounterSample>,
+    /// The tracker's track positions, in time order; may be empty.
+    pub track_fixes: Vec<TrackFix>,
 }
 
 impl RunData {

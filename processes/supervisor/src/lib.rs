@@ -78,6 +78,9 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
         }
         kind @ (ControllerName::Nmpc | ControllerName::NmpcNoObserver) => {
             // The observer runs for both (its estimate is logged and scored); only `nmpc` uses it.
+            // Tracking turns the plant's radar and AIS into the tracks (and the chart into the
+            // grounding points) guidance acts on.
+            processes.push(spec(ProcessRole::Tracking, &[]));
             processes.push(spec(ProcessRole::Guidance, &[]));
             processes.push(spec(ProcessRole::Observer, &[]));
             processes.push(spec(ProcessRole::Baseline, &["--follow-guidance"]));
@@ -379,7 +382,8 @@ mod tests {
             let mut s = scenario();
             s.controller.kind = kind;
             let plan = plan(&s, Path::new("/tmp/out"), "fwtest_");
-            assert_eq!(plan.processes.len(), 6);
+            assert_eq!(plan.processes.len(), 7);
+            assert!(args_of(&plan, ProcessRole::Tracking).contains(&"fwtest_".to_string()));
             let nmpc = args_of(&plan, ProcessRole::Nmpc);
             assert!(nmpc.contains(&"--in-charge".to_string()));
             assert_eq!(nmpc.contains(&"--no-observer".to_string()), no_observer);
@@ -389,7 +393,7 @@ mod tests {
             let plant = args_of(&plan, ProcessRole::Plant);
             assert_eq!(
                 plant.last().unwrap(),
-                "recorder,guidance,observer,baseline,nmpc"
+                "recorder,tracking,guidance,observer,baseline,nmpc"
             );
         }
     }

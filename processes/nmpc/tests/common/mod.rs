@@ -57,13 +57,34 @@ pub fn run(
     observer: bool,
     baseline: Option<ControlCommand>,
 ) -> Trace {
+    run_feedback(
+        t0_s,
+        ctl,
+        plant,
+        |t, _| reference(t),
+        seconds,
+        observer,
+        baseline,
+    )
+}
+
+/// As [`run`], with guidance that also sees the plant's state (`reference(t_s, x)`, e.g. LOS).
+pub fn run_feedback(
+    t0_s: f64,
+    ctl: &mut NmpcController,
+    plant: &mut Plant,
+    reference: impl Fn(f64, &[f64; 6]) -> GuidanceReference,
+    seconds: f64,
+    observer: bool,
+    baseline: Option<ControlCommand>,
+) -> Trace {
     let mut trace = Trace::default();
     let mut command: Option<ControlCommand> = None;
     let model = ctl.nmpc().settings().model;
     let k0 = (t0_s * 50.0).round() as u64;
     for k in k0..k0 + (seconds * 50.0).round() as u64 {
         let t_ns = k * TICK_NS;
-        let guidance = reference(t_ns as f64 * 1e-9);
+        let guidance = reference(t_ns as f64 * 1e-9, &plant.x);
         let state = sample(&plant.x);
         let estimate = DisturbanceEstimate {
             tau_hat: BodyForce::from_array(plant.equivalent_disturbance(&model)),

@@ -1,0 +1,140 @@
+#!/usr/bin/env bash
+# Runs a folder of scenario files through the pipeline and merges their summaries.
+#
+#   scripts/batch.sh DIR_OF_SCENARIOS [--out DIR] [--jobs N] [--shard I/N] [--controller C]
+#   scripts/batch.sh --merge-only ROOT... [--out DIR]
+#
+# Runs every DIR_OF_SCENARIOS/*.toml (sorted by file name), N at a time (default: the core
+# count), each through the supervisor with its own iceoryx2 prefix, into
+# DIR/runs/<file stem>/ (outputs, supervisor.log, exit_code), then merges the summaries into
+# DIR/summary.csv and DIR/summary.md; a failed run is a row with its status.
+# Default DIR: out/batch/<name of DIR_OF_SCENARIOS>. --controller overrides every scenario's.
+#
+# --shard I/N (0-based, 0 <= I < N) runs only the files whose sorted index k has k % N == I,
+# and writes that shard's table to DIR/shard-I-of-N/summary.{csv,md}. On a cluster, one job
+# per shard, all with the same --out on a shared file system:
+#   Slurm:      sbatch --array=0-31 --wrap 'scripts/batch.sh mc/ --out /scratch/mc --jobs 1 --shard $SLURM_ARRAY_TASK_ID/32'
+#   Kubernetes: an Indexed Job with completions: 32 running
+#               scripts/batch.sh mc/ --out /data/mc --shard $JOB_COMPLETION_INDEX/32
+# then once, after all of them: scripts/batch.sh --merge-only /scratch/mc
+# --merge-only merges every run under the ROOTs (a batch output folder with runs/, a folder
+# of run folders, or run folders; default --out: the first ROOT) without running anything.
+#
+# Exit status: 0 every run completed, 1 a run failed (the tables name it), 2 bad arguments.
+# FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+bad() { echo "error: $1" >&2; usage >&2; exit 2; }
+
+src=""; out=""; shard="0/1"; sharded=0; merge_only=0; controller=""; roots=()
+jobs=$(nproc 2>/dev/null || echo 2)
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out)        [ $# -ge 2 ] || bad "--out needs a folder"; out=$2; shift 2 ;;
+    --jobs)       [ $# -ge 2 ] && [[ $2 =~ ^[1-9][0-9]*$ ]] || bad "--jobs needs a number >= 1"
+                  jobs=$2; shift 2 ;;
+    --shard)      [ $# -ge 2 ] && [[ $2 =~ ^[0-9]+/[0-9]+$ ]] || bad "--shard needs I/N, e.g. 0/4"
+                  i=${2%/*}; n=${2#*/}
+                  [ "$n" -ge 1 ] && [ "$i" -lt "$n" ] || bad "--shard $2: expected 0 <= I < N (0-based)"
+                  shard=$2; sharded=1; shift 2 ;;
+    --controller) [ $# -ge 2 ] || bad "--controller needs nmpc, nmpc-no-observer or pid"
+                  controller=$2; shift 2 ;;
+    --merge-only) merge_only=1; shift ;;
+    -h|--help)    usage; exit 0 ;;
+    -*)           bad "unknown option $1" ;;
+    *)            if [ "$merge_only" = 1 ]; then roots+=("$1"); elif [ -z "$src" ]; then src=$1
+                  else bad "one scenario folder only (found $src and $1)"; fi
+                  shift ;;
+  esac
+done
+
+if [ "$merge_only" = 1 ]; then
+  [ ${#roots[@]} -gt 0 ] || bad "--merge-only needs at least one folder"
+  for r in "${roots[@]}"; do [ -d "$r" ] || bad "$r: no such folder"; done
+else
+  [ -n "$src" ] || bad "no scenario folder given"
+  [ -d "$src" ] || bad "$src: no such folder"
+  case "$controller" in ""|nmpc|nmpc-no-observer|pid) ;; *) bad "--controller $controller: expected nmpc, nmpc-no-observer or pid" ;; esac
+fi
+
+# FAIRWAY_BIN_DIR names a folder of built binaries to use as they are (the tests set it).
+if [ -n "${FAIRWAY_BIN_DIR:-}" ]; then
+  bin=$FAIRWAY_BIN_DIR
+else
+  echo "batch: building the release binaries" >&2
+  if ! cargo build --release --quiet --bins; then
+    echo "error: the build failed" >&2
+    exit 1
+  fi
+  bin=${CARGO_TARGET_DIR:-target}/release
+fi
+
+if [ "$merge_only" = 1 ]; then
+  out=${out:-${roots[0]}}
+  # Failed runs are rows in the table; --check makes the exit status say whether there were any.
+  exec "$bin/fairway-batch" merge "${roots[@]}" --out "$out" --check
+fi
+
+out=${out:-out/batch/$(basename "$(cd "$src" && pwd)")}
+mkdir -p "$out/runs"
+
+mapfile -t files < <("$bin/fairway-batch" select "$src" --shard "$shard")
+total=${#files[@]}
+if [ "$total" -eq 0 ]; then
+  echo "batch: shard $shard of $src has no scenario files" >&2
+fi
+
+run_one() {
+  local file=$1 name dir rc=0
+  name=$(basename "$file" .toml)
+  dir=$out/runs/$name
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  local args=(--scenario "$file" --out "$dir" --quiet)
+  [ -z "$controller" ] || args+=(--controller "$controller")
+  "$bin/fairway-supervisor" "${args[@]}" > "$dir/supervisor.log" 2>&1 || rc=$?
+  echo "$rc" > "$dir/exit_code"
+}
+
+finished=0
+progress() {
+  if [ -t 2 ]; then
+    printf '\rbatch: %d/%d runs done' "$finished" "$total" >&2
+    [ "$finished" -lt "$total" ] || echo >&2
+  else
+    printf 'batch: %d/%d runs done\n' "$finished" "$total" >&2
+  fi
+}
+trap 'echo >&2; echo "batch: interrupted" >&2; kill $(jobs -p) 2>/dev/null; wait; exit 130' INT TERM
+
+echo "batch: $total scenarios (shard $shard), $jobs at a time -> $out" >&2
+running=0
+for f in "${files[@]}"; do
+  while [ "$running" -ge "$jobs" ]; do
+    wait -n || true
+    running=$((running - 1)); finished=$((finished + 1)); progress
+  done
+  run_one "$f" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || true
+  running=$((running - 1)); finished=$((finished + 1)); progress
+done
+
+dirs=()
+status=0
+for f in "${files[@]}"; do
+  d=$out/runs/$(basename "$f" .toml)
+  dirs+=("$d")
+  [ "$(cat "$d/exit_code" 2>/dev/null)" = 0 ] || status=1
+done
+table_dir=$out
+[ "$sharded" = 0 ] || table_dir=$out/shard-${shard%/*}-of-${shard#*/}
+if [ ${#dirs[@]} -gt 0 ]; then
+  "$bin/fairway-batch" merge "${dirs[@]}" --out "$table_dir"
+fi
+[ "$status" = 0 ] || echo "batch: some runs failed; see the status column of $table_dir/summary.md" >&2
+exit "$status"

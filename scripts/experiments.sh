@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# Runs the paper's experiments and writes the report.
+#
+#   scripts/experiments.sh [--out DIR] [--jobs N]
+#
+# Builds the release binaries once, then runs every paper scenario (1-6 and the
+# disturbance-correction experiment) with each controller (nmpc, nmpc-no-observer, pid)
+# through the multi-process pipeline, N at a time (default: the core count), each run with
+# its own iceoryx2 prefix (the supervisor makes a fresh one per run). Writes
+# DIR/runs/<scenario>-<controller>/ (the run's outputs, supervisor.log, exit_code),
+# DIR/plan.tsv, and DIR/report.md with DIR/figures/. Default DIR: out/experiments.
+# Exit status: 0 every run completed, 1 a run or the report failed (the report, when
+# written, names the failed runs), 2 bad arguments.
+# FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
+out=out/experiments
+jobs=$(nproc 2>/dev/null || echo 2)
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out)  [ $# -ge 2 ] || { echo "error: --out needs a folder" >&2; usage >&2; exit 2; }
+            out=$2; shift 2 ;;
+    --jobs) [ $# -ge 2 ] && [[ $2 =~ ^[1-9][0-9]*$ ]] || { echo "error: --jobs needs a number >= 1" >&2; usage >&2; exit 2; }
+            jobs=$2; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *)      echo "error: unknown argument $1" >&2; usage >&2; exit 2 ;;
+  esac
+done
+
+scenarios=(head-on crossing-give-way overtaking anti-grounding
+           crossing-give-way-disturbed combined-model-error disturbance-correction)
+controllers=(nmpc nmpc-no-observer pid)
+
+# FAIRWAY_BIN_DIR names a folder of built binaries to use as they are (the tests set it).
+if [ -n "${FAIRWAY_BIN_DIR:-}" ]; then
+  bin=$FAIRWAY_BIN_DIR
+else
+  echo "experiments: building the release binaries" >&2
+  if ! cargo build --release --quiet --bins; then
+    echo "error: the build failed" >&2
+    exit 1
+  fi
+  bin=${CARGO_TARGET_DIR:-target}/release
+fi
+
+mkdir -p "$out/runs"
+plan=$out/plan.tsv
+echo "# run	scenario	controller" > "$plan"
+names=(); files=(); ctls=()
+for s in "${scenarios[@]}"; do
+  for c in "${controllers[@]}"; do
+    names+=("$s-$c"); files+=("config/scenarios/$s.toml"); ctls+=("$c")
+    printf '%s\t%s\t%s\n' "$s-$c" "$s" "$c" >> "$plan"
+  done
+done
+total=${#names[@]}
+
+# One run: its outputs, the supervisor's output and its exit status in DIR/runs/<name>/.
+run_one() {
+  local name=$1 file=$2 ctl=$3 dir=$out/runs/$1 rc=0
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  if [ ! -f "$file" ]; then
+    echo "error: $file: no such scenario file" > "$dir/supervisor.log"
+    echo 2 > "$dir/exit_code"
+    return 0
+  fi
+  "$bin/fairway-supervisor" --scenario "$file" --controller "$ctl" --out "$dir" --quiet \
+    > "$dir/supervisor.log" 2>&1 || rc=$?
+  echo "$rc" > "$dir/exit_code"
+}
+
+finished=0
+progress() {
+  local width=30 filled=$((finished * 30 / total))
+  local bar
+  bar=$(printf '%*s' "$filled" '' | tr ' ' '#')$(printf '%*s' $((width - filled)) '' | tr ' ' '.')
+  if [ -t 2 ]; then
+    printf '\rexperiments: [%s] %d/%d runs done' "$bar" "$finished" "$total" >&2
+    [ "$finished" -lt "$total" ] || echo >&2
+  else
+    printf 'experiments: [%s] %d/%d runs done\n' "$bar" "$finished" "$total" >&2
+  fi
+}
+
+# Ctrl-C: stop the runs (each supervisor cleans up after its processes) and leave.
+trap 'echo >&2; echo "experiments: interrupted" >&2; kill $(jobs -p) 2>/dev/null; wait; exit 130' INT TERM
+
+echo "experiments: $total runs, $jobs at a time -> $out" >&2
+running=0
+progress
+for i in "${!names[@]}"; do
+  while [ "$running" -ge "$jobs" ]; do
+    wait -n || true
+    running=$((running - 1)); finished=$((finished + 1)); progress
+  done
+  run_one "${names[$i]}" "${files[$i]}" "${ctls[$i]}" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || true
+  running=$((running - 1)); finished=$((finished + 1)); progress
+done
+
+failed=()
+for n in "${names[@]}"; do
+  rc=$(cat "$out/runs/$n/exit_code" 2>/dev/null || echo missing)
+  [ "$rc" = 0 ] || failed+=("$n (exit $rc)")
+done
+
+status=0
+if ! "$bin/fairway-report" --runs "$out/runs" --plan "$plan" --out "$out"; then
+  echo "error: the report could not be written" >&2
+  status=1
+fi
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "experiments: ${#failed[@]} of $total runs failed: ${failed[*]}" >&2
+  echo "experiments: see $out/runs/<run>/supervisor.log and logs/" >&2
+  status=1
+fi
+echo "experiments: report: $out/report.md" >&2
+exit "$status"
