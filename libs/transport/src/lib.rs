@@ -442,6 +442,22 @@ impl<T: Wire> Sub<T> {
             .find(|(h, _)| h.tick < tick))
     }
 
+    /// How a participant reads a peer in either clock mode: in lockstep (`Some(tick)`) the
+    /// newest sample of an earlier tick ([`Sub::latest_before`]), in realtime (`None`) the
+    /// newest one ([`Sub::latest`]).
+    ///
+    /// # Errors
+    /// [`BusError::Receive`].
+    pub fn latest_peer(
+        &mut self,
+        tick: Option<u64>,
+    ) -> Result<Option<(SampleHeader, T)>, BusError> {
+        match tick {
+            Some(t) => self.latest_before(t),
+            None => self.latest(),
+        }
+    }
+
     /// Blocks until a publisher notifies or `timeout` passes; true when woken by an event.
     /// Consumes the pending notifications (the samples stay buffered).
     pub fn wait(&self, timeout: Duration) -> bool {

@@ -245,17 +245,6 @@ impl GuidancePorts {
         })
     }
 
-    /// Newest peer sample: of a tick before `tick` in lockstep, the newest in realtime.
-    fn peer<T: fairway_transport::Wire>(
-        sub: &mut Sub<T>,
-        tick: Option<u64>,
-    ) -> Result<Option<(SampleHeader, T)>, BusError> {
-        match tick {
-            Some(t) => sub.latest_before(t),
-            None => sub.latest(),
-        }
-    }
-
     fn step(
         &mut self,
         node: &mut GuidanceNode,
@@ -265,8 +254,8 @@ impl GuidancePorts {
         let Some((h, s)) = self.state.latest()? else {
             return Ok(None);
         };
-        let tracks = Self::peer(&mut self.tracks, tick)?;
-        let hazards = Self::peer(&mut self.hazards, tick)?;
+        let tracks = self.tracks.latest_peer(tick)?;
+        let hazards = self.hazards.latest_peer(tick)?;
         if !node.due(h.sim_time_ns) {
             return Ok(Some(h));
         }

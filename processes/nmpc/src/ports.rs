@@ -13,7 +13,7 @@ use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
 use fairway_types::{
     services, ControlCommand, ControllerKind, DisturbanceEstimate, GuidanceReference, HealthState,
-    NmpcPlan, NmpcStatus, ProcessRole, SampleHeader, VesselStateSample,
+    NmpcPlan, NmpcStatus, ProcessRole, VesselStateSample,
 };
 use std::sync::atomic::AtomicBool;
 
@@ -58,17 +58,6 @@ impl NmpcPorts {
         })
     }
 
-    /// Newest peer sample: of a tick before `tick` in lockstep, the newest in realtime.
-    fn peer<T: fairway_transport::Wire>(
-        sub: &mut Sub<T>,
-        tick: Option<u64>,
-    ) -> Result<Option<(SampleHeader, T)>, BusError> {
-        match tick {
-            Some(t) => sub.latest_before(t),
-            None => sub.latest(),
-        }
-    }
-
     /// One wake-up: a sample if due, else forwarding the baseline if it is in charge.
     /// Returns the simulated time of the state it saw.
     fn cycle(
@@ -80,9 +69,9 @@ impl NmpcPorts {
         let Some((h, state)) = self.state.latest()? else {
             return Ok(None);
         };
-        let guidance = Self::peer(&mut self.guidance, tick)?;
-        let disturbance = Self::peer(&mut self.disturbance, tick)?;
-        let baseline = Self::peer(&mut self.baseline, tick)?;
+        let guidance = self.guidance.latest_peer(tick)?;
+        let disturbance = self.disturbance.latest_peer(tick)?;
+        let baseline = self.baseline.latest_peer(tick)?;
         let stamp = Stamp::derived_from(&h);
         let baseline_id = baseline.map(|(bh, _)| (bh.epoch, bh.seq));
         if ctl.due(h.sim_time_ns) {

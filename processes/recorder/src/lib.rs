@@ -14,3 +14,4 @@ pub mod metrics;
 pub mod plots;
 pub mod ports;
 pub mod run_data;
+pub mod tracking_stats;

@@ -340,7 +340,9 @@ fn write_outputs(
         (!collector.nmpc.is_empty()).then(|| fairway_nmpc::summary::summarize(&collector.nmpc));
     let observer =
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
+    let track_lists = collector.track_lists.clone();
     let (mut run, health) = collector.finish(wall_time_s, completed);
+    let tracking = crate::tracking_stats::tracking_summary(&track_lists, &run.targets);
     let hazards = match fairway_scenario::convert::chart_hazards(scenario) {
         Ok(h) => h,
         Err(e) => {
@@ -379,6 +381,12 @@ fn write_outputs(
         );
         if let Some(n) = nmpc {
             obj.insert("nmpc".into(), serde_json::to_value(n).unwrap_or_default());
+        }
+        if let Some(t) = tracking {
+            obj.insert(
+                "tracking".into(),
+                serde_json::to_value(t).unwrap_or_default(),
+            );
         }
         if let Some(o) = observer {
             obj.insert(
