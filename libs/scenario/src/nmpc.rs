@@ -102,6 +102,16 @@ pub struct NmpcConfig {
     pub failures_to_fallback: u32,
     /// Successful solves in a row after which the NMPC takes back over (default 2).
     pub successes_to_recover: u32,
+    /// Beyond the paper (default true): where no input sequence can bring the predicted yaw
+    /// rate within its bound, the bound of that stage moves to the nearest reachable yaw rate
+    /// instead of making the QP infeasible (under strong wave moments the boat may already turn
+    /// faster than the rudder can stop in one step). False: the paper's hard bound.
+    pub relax_unreachable_yaw_rate: bool,
+    /// Beyond the paper (default true): guidance's desired heading is taken as a desired course
+    /// over ground, and the NMPC's heading reference is corrected by the crab angle of the
+    /// model's steady drift under the disturbance estimate (zero for d = 0). False: the paper's
+    /// heading reference as it is.
+    pub course_reference: bool,
 }
 
 impl Default for NmpcConfig {
@@ -131,6 +141,8 @@ impl Default for NmpcConfig {
             sqp_qp_tol: 1e-10,
             failures_to_fallback: 3,
             successes_to_recover: 2,
+            relax_unreachable_yaw_rate: true,
+            course_reference: true,
         }
     }
 }

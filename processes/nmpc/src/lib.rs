@@ -75,7 +75,7 @@
 //!   (noise, model error) must not make the problem infeasible. Sway and position are
 //!   unbounded. As in the paper there is no terminal cost, so `tau_{N-1}` only pays `R`.
 //! - **Unreachable yaw-rate bounds are relaxed** (a departure from the paper's hard bound,
-//!   `OcpSettings::relax_unreachable_yaw_rate`, default on). Under scenario 5's waves the
+//!   `[nmpc] relax_unreachable_yaw_rate`, default on). Under scenario 5's waves the
 //!   plant's yaw moment reaches 3000 N m, more than the rudder's 2580 N m, and the boat turned
 //!   faster than `r_max` = 15 deg/s (up to 47 deg/s while the fallback spun it round). From
 //!   such a state no input reaches `|r_1| <= r_max` within one interval (the rudder slows the
@@ -90,7 +90,7 @@
 //!   rows put 2-3 interior-point iterations on every solve), it costs nothing. The surge bounds
 //!   stay hard: from 10 m/s the reverse thrust and the drag brake by 5 m/s^2, so only a
 //!   disturbance beyond 20 kN could make them unreachable (then the fallback takes over).
-//! - **Guidance's heading is a course** (`OcpSettings::course_reference`, default on): the
+//! - **Guidance's heading is a course** (`[nmpc] course_reference`, default on): the
 //!   OCP's heading reference is `psi_des - beta`, with `beta = atan2(v_ss, u_des)` the crab
 //!   angle of the model's steady drift under `d` ([`ocp::crab_angle_rad`]; `v_ss` balances the
 //!   sway damping against `d_Y`, 0 for d = 0; clamped to 30 deg, off below 0.5 m/s). LOS is a

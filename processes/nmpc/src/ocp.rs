@@ -196,8 +196,8 @@ impl OcpSettings {
                 slack_yaw_rate: cfg.slack_weight_yaw_rate,
             },
             bounds: Bounds::from_vessel(&model, cfg.surge_min_mps),
-            relax_unreachable_yaw_rate: true,
-            course_reference: true,
+            relax_unreachable_yaw_rate: cfg.relax_unreachable_yaw_rate,
+            course_reference: cfg.course_reference,
             model,
             mode: cfg.mode,
             formulation: cfg.formulation,
@@ -448,6 +448,17 @@ pub fn infeasibility(s: &OcpSettings, inst: &OcpInstance, traj: &Trajectory) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_beyond_the_paper_switches_come_from_the_config() {
+        let text = "name = \"x\"\nduration_s = 10.0\n[own_ship]\nstart = { north_m = 0.0, east_m = 0.0 }\nwaypoints = [{ north_m = 100.0, east_m = 0.0 }]\nspeed_mps = 5.0\n[nmpc]\nrelax_unreachable_yaw_rate = false\ncourse_reference = false\n";
+        let scenario =
+            fairway_scenario::Scenario::parse(text, std::path::Path::new("x.toml")).unwrap();
+        let literal = OcpSettings::from_config(&scenario.nmpc, VesselParams::telemetron());
+        assert!(!literal.relax_unreachable_yaw_rate && !literal.course_reference);
+        let default = OcpSettings::from_config(&NmpcConfig::default(), VesselParams::telemetron());
+        assert!(default.relax_unreachable_yaw_rate && default.course_reference);
+    }
 
     #[test]
     fn heading_reference_takes_the_short_way_across_pi() {
