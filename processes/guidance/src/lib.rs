@@ -30,11 +30,18 @@
 //!   alpha - gamma turns it to starboard instead, the long way round (rules 14 and 15: a
 //!   give-way ship alters to starboard and does not cross ahead): where alpha - gamma lies
 //!   nearly opposite psi_LOS, as for a ship crossing from starboard (scenario 2), the wrap on
-//!   the circle otherwise flips between port and starboard from step to step. A stand-on
-//!   ship that must act keeps the paper's shorter way (for a ship on its port bow that is to
-//!   starboard, as rule 17(c) asks). While overtaking (rule 13) the boat keeps its speed plan
-//!   instead of slowing to u_safety: slowing would only keep it beside the target longer,
-//!   with the target's field acting all the while.
+//!   the circle otherwise flips between port and starboard from step to step. While
+//!   overtaking (rule 13) the boat keeps its speed plan instead of slowing to u_safety:
+//!   slowing would only keep it beside the target longer, with the target's field acting all
+//!   the while.
+//! - The stand-on action (rule 17(b)/(c), [`stand_on_action`]): once a stand-on target must be
+//!   acted on, the boat leaves the field and takes the cheapest action that passes the target
+//!   at 1.5 `min_cpa_m` under constant velocities, a turn to starboard from the course held
+//!   (never to port) and, for a ship crossing from port, a slowdown to let it pass ahead; the
+//!   action is held while it still passes at `min_cpa_m`, and kept until resuming the path
+//!   passes the target at the clearance or opens the range. The paper's field, tilted by
+//!   gamma and blended with a LOS heading that points back across the path, ran the boat
+//!   beside the target: 64 m in `crossing-stand-on`, 56 m in `being-overtaken`.
 //! - Sliding along hazards ([`GuidanceParams::slide_along_hazards`]): near a hazard the path
 //!   leads into, the heading blends towards alpha tilted by gamma to one side instead of
 //!   straight away from it, and that side is latched until the path leads away again
@@ -210,6 +217,9 @@ pub struct Guidance {
     params: GuidanceParams,
     colregs: ColregTracker,
     passed: std::collections::BTreeSet<u32>,
+    /// Stand-on targets the boat is acting on (rule 17(b)): the LOS course held when the
+    /// action began \[rad\] and the heading and speed chosen, once chosen.
+    stand_on_acting: std::collections::BTreeMap<u32, (f64, Option<(f64, f64)>)>,
     /// +1 (clockwise) or -1 while sliding round a hazard the path leads into.
     slide_side: Option<f64>,
 }
@@ -235,6 +245,7 @@ impl Guidance {
         Self {
             params,
             passed: Default::default(),
+            stand_on_acting: Default::default(),
             colregs: ColregTracker::new(
                 ClassifierLimits::default(),
                 params.colreg_range_m,
@@ -281,6 +292,11 @@ impl Guidance {
             .filter(|t| finite(t.position) && finite(t.velocity));
         self.colregs.retain(|id| tracks.clone().any(|t| t.id == id));
         self.passed.retain(|id| tracks.clone().any(|t| t.id == *id));
+        self.stand_on_acting
+            .retain(|id, _| tracks.clone().any(|t| t.id == *id));
+        // The stand-on action of the closest acting track, if it is one: the course held when
+        // it began, the relative position and the target's velocity.
+        let mut closest_stand_on = None;
         for t in tracks {
             let rel = [t.position[0] - q[0], t.position[1] - q[1]];
             let v_rel = [
@@ -315,6 +331,7 @@ impl Guidance {
             let mut active = !passed;
             let mut reach = p.r_safety_m;
             let mut situation = None;
+            let mut stand_on = None;
             if p.colregs {
                 let target_k = kinematics(t.position, t.velocity);
                 if let Some(e) = self.colregs.update(t_s, t.id, &own_k, &target_k) {
@@ -322,15 +339,42 @@ impl Guidance {
                     match e.situation.role() {
                         Role::StandOn => {
                             // Rule 17(b): once it must act, it acts as decisively as a give-way
-                            // ship would.
-                            active &= range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
+                            // ship would, and keeps acting until resuming the path is safe.
                             reach = p.give_way_range_m.max(p.r_safety_m);
+                            let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
+                            match self.stand_on_acting.get(&t.id).map(|a| a.0) {
+                                Some(base)
+                                    if range <= reach
+                                        && !path_is_clear(
+                                            rel,
+                                            t.velocity,
+                                            psi_los_rad,
+                                            u_sp_mps,
+                                            clearance,
+                                        ) =>
+                                {
+                                    active = true;
+                                    stand_on = Some(base);
+                                }
+                                Some(_) => {
+                                    self.stand_on_acting.remove(&t.id);
+                                    active = false;
+                                }
+                                None => {
+                                    active &=
+                                        range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
+                                    if active {
+                                        self.stand_on_acting.insert(t.id, (psi_los_rad, None));
+                                        stand_on = Some(psi_los_rad);
+                                    }
+                                }
+                            }
                         }
                         Role::GiveWay => reach = p.give_way_range_m.max(p.r_safety_m),
                     }
                 }
             }
-            if p.predict_targets && predicted_range > reach {
+            if p.predict_targets && predicted_range > reach && stand_on.is_none() {
                 active = false;
             }
             encounters.push(EncounterStatus {
@@ -355,6 +399,7 @@ impl Guidance {
                 closest_track = scaled;
                 closest_track_true = range;
                 closest_situation = situation;
+                closest_stand_on = stand_on.map(|base| (t.id, base, rel, t.velocity));
             }
         }
         let mut d_ground = f64::INFINITY;
@@ -383,19 +428,58 @@ impl Guidance {
                 } else {
                     p.u_safety_fraction * u_sp_mps
                 };
-                let mut turn = wrap_pi(alpha - p.gamma_rad - psi_los_rad);
-                if closest_situation.map(Situation::role) == Some(Role::GiveWay)
-                    && turn < -std::f64::consts::FRAC_PI_2
-                {
-                    // Starboard instead of a large turn to port (see the crate docs).
-                    turn += std::f64::consts::TAU;
+                if let Some((id, base, rel, v_target)) = closest_stand_on {
+                    // Rule 17(b)/(c): the action that best aids avoiding collision, a turn
+                    // to starboard and a speed held in full (see `stand_on_action`). A ship
+                    // crossing from port may be let past ahead by slowing down, and must pass
+                    // soon, so that the boat does not run beside it at its own speed. From a
+                    // ship overtaking from astern the boat keeps its speed: slower, it would
+                    // open the range across the target's track more slowly.
+                    let (speeds, max_tcpa_s) =
+                        if closest_situation == Some(Situation::CrossingStandOn) {
+                            (
+                                STAND_ON_SPEED_FRACTIONS.map(|f| f * u_sp_mps),
+                                STAND_ON_MAX_TCPA_S,
+                            )
+                        } else {
+                            ([u_sp_mps; 4], f64::INFINITY)
+                        };
+                    let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
+                    // The action chosen is held while it still passes at min_cpa_m: chosen
+                    // afresh each step, noise on the track flips it between a slowdown and a
+                    // turn.
+                    let held = self
+                        .stand_on_acting
+                        .get(&id)
+                        .and_then(|a| a.1)
+                        .filter(|&(h, u)| {
+                            let (tcpa, dcpa, v_rel) = cpa_on_heading(rel, v_target, h, u);
+                            dcpa >= p.min_cpa_m
+                                && v_rel >= colreg::MIN_CLOSING_SPEED_MPS
+                                && tcpa <= max_tcpa_s
+                        });
+                    let (heading, u) = held.unwrap_or_else(|| {
+                        stand_on_action(base, rel, v_target, &speeds, clearance, max_tcpa_s)
+                    });
+                    if let Some(a) = self.stand_on_acting.get_mut(&id) {
+                        a.1 = Some((heading, u));
+                    }
+                    (heading, u, closest_track_true, Mode::CollisionAvoidance)
+                } else {
+                    let mut turn = wrap_pi(alpha - p.gamma_rad - psi_los_rad);
+                    if closest_situation.map(Situation::role) == Some(Role::GiveWay)
+                        && turn < -std::f64::consts::FRAC_PI_2
+                    {
+                        // Starboard instead of a large turn to port (see the crate docs).
+                        turn += std::f64::consts::TAU;
+                    }
+                    (
+                        wrap_pi(psi_los_rad + w * turn),
+                        (1.0 - w) * u_sp_mps + w * u_safety,
+                        closest_track_true,
+                        Mode::CollisionAvoidance,
+                    )
                 }
-                (
-                    wrap_pi(psi_los_rad + w * turn),
-                    (1.0 - w) * u_sp_mps + w * u_safety,
-                    closest_track_true,
-                    Mode::CollisionAvoidance,
-                )
             } else if d_ground < closest_track && d_ground <= p.r_grounding_m && magnitude > 0.0 {
                 let w = 1.0 - d_ground / p.r_grounding_m;
                 let heading = if p.slide_along_hazards {
@@ -469,6 +553,92 @@ pub fn slide_heading(
     let phi_side = (side * phi).rem_euclid(std::f64::consts::TAU);
     let rel = (1.0 - w) * phi_side + w * tilt_rad;
     (wrap_pi(alpha_rad + side * rel), Some(side))
+}
+
+/// The stand-on ship acts for a clearance of this many `min_cpa_m` (150 m by default, between
+/// the literature's minimum CPA of 100 m and its preferred 190 m for small craft).
+const STAND_ON_CLEARANCE: f64 = 1.5;
+
+/// Starboard turns the stand-on action considers, from the course held, in steps of 5 deg up
+/// to 180 deg.
+const STAND_ON_TURN_STEP_DEG: f64 = 5.0;
+
+/// Speeds the stand-on action considers for a ship crossing from port, as fractions of the
+/// speed plan.
+const STAND_ON_SPEED_FRACTIONS: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+
+/// A ship crossing from port must be past within this \[s\]: a course beside it at its own
+/// speed keeps the range but never lets it pass.
+const STAND_ON_MAX_TCPA_S: f64 = 60.0;
+
+/// Predicted closest approach of a target at relative position `rel` with velocity `v_target`
+/// to the own ship sailing `heading` at `speed`: the time to it (0 once the pair is opening)
+/// \[s\], the distance (the present range once opening) \[m\] and the relative speed \[m/s\].
+fn cpa_on_heading(rel: [f64; 2], v_target: [f64; 2], heading: f64, speed: f64) -> (f64, f64, f64) {
+    let v_rel = [
+        v_target[0] - speed * heading.cos(),
+        v_target[1] - speed * heading.sin(),
+    ];
+    let (tcpa, dcpa) = cpa(rel, v_rel);
+    (tcpa, dcpa, v_rel[0].hypot(v_rel[1]))
+}
+
+/// Whether resuming the path (`psi_los` at `speed`) passes the target at `clearance` or more,
+/// or opens the range: then a stand-on action is over.
+fn path_is_clear(
+    rel: [f64; 2],
+    v_target: [f64; 2],
+    psi_los: f64,
+    speed: f64,
+    clearance: f64,
+) -> bool {
+    let (tcpa, dcpa, _) = cpa_on_heading(rel, v_target, psi_los, speed);
+    tcpa <= 0.0 || dcpa >= clearance
+}
+
+/// The heading and speed of a stand-on ship that must act (rule 17(b)): of the turns to
+/// starboard from the course held, `base`, and the `speeds` given (the first the speed plan),
+/// the cheapest that passes the target (at relative position `rel`, velocity `v_target`) at
+/// `clearance` within `max_tcpa_s` under constant velocities, else the one that passes it
+/// widest. A turn of 90 deg costs as much as stopping. Always to starboard (rule 17(c): for a
+/// ship crossing from port, not a turn to port towards it), and not blended with the LOS
+/// heading: off the path the LOS points back across it, towards the target, and the paper's
+/// field, tilted by gamma, points across the target's course, so that the boat ends up
+/// running beside it (the stand-on scenarios passed at 55 to 65 m). The caller holds the
+/// action while it still passes at `min_cpa_m` and chooses afresh, from where the boat's lag
+/// has left it, when it does not.
+pub fn stand_on_action(
+    base: f64,
+    rel: [f64; 2],
+    v_target: [f64; 2],
+    speeds: &[f64],
+    clearance: f64,
+    max_tcpa_s: f64,
+) -> (f64, f64) {
+    let u_max = speeds.iter().copied().fold(0.0, f64::max).max(1e-9);
+    let steps = (180.0 / STAND_ON_TURN_STEP_DEG) as usize;
+    let mut widest = (f64::NEG_INFINITY, base, u_max);
+    let mut cheapest: Option<(f64, f64, f64)> = None;
+    for k in 0..=steps {
+        let turn = (k as f64 * STAND_ON_TURN_STEP_DEG).to_radians();
+        let heading = wrap_pi(base + turn);
+        for &u in speeds {
+            let (tcpa, dcpa, v_rel) = cpa_on_heading(rel, v_target, heading, u);
+            if dcpa > widest.0 + 1e-9 {
+                widest = (dcpa, heading, u);
+            }
+            // A pair at relative rest keeps its range but never passes.
+            let passes = v_rel >= colreg::MIN_CLOSING_SPEED_MPS && tcpa <= max_tcpa_s;
+            let cost = turn / std::f64::consts::FRAC_PI_2 + (1.0 - u / u_max);
+            if dcpa >= clearance && passes && cheapest.is_none_or(|c| cost < c.0 - 1e-9) {
+                cheapest = Some((cost, heading, u));
+            }
+        }
+    }
+    match cheapest {
+        Some((_, heading, u)) => (heading, u),
+        None => (widest.1, widest.2),
+    }
 }
 
 fn kinematics(position: [f64; 2], velocity: [f64; 2]) -> Kinematics {

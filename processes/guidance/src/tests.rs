@@ -419,3 +419,67 @@ fn head_on_closed_loop_passes_port_to_port() {
         "a readily apparent starboard turn: {max_turn_deg:.1} deg"
     );
 }
+
+/// Closed loop in-process against a target that never manoeuvres, starting at `ts0` with
+/// velocity `v_ts`, the own ship on a path North along east = 0 at `u_sp`. Returns the closest
+/// approach and the largest heading change to port and to starboard \[deg\].
+fn stand_on_closed_loop(ts0: [f64; 2], v_ts: [f64; 2], u_sp: f64, t_end: f64) -> (f64, f64, f64) {
+    let p = VesselParams::telemetron();
+    let mut g = Guidance::new(GuidanceParams::default());
+    let mut pid = FlshController::new(FlshGains::default());
+    let mut os = VesselState {
+        surge_mps: u_sp,
+        ..Default::default()
+    };
+    let mut ts = ts0;
+    let dt = 0.1;
+    let (mut cpa_m, mut port, mut starboard) = (f64::INFINITY, 0.0f64, 0.0f64);
+    for k in 0..(t_end / dt) as usize {
+        let own = OwnShip {
+            position: os.position(),
+            velocity: fairway_model::geometry::rotate_body_to_ned(
+                os.heading_rad,
+                [os.surge_mps, os.sway_mps],
+            ),
+        };
+        let psi_los = (-os.east_m / 66.7).atan();
+        let track = Track {
+            id: 1,
+            mmsi: 0,
+            position: ts,
+            velocity: v_ts,
+        };
+        let out = g.step(k as f64 * dt, &own, psi_los, u_sp, &[track], &[]);
+        let tau: Tau = pid.compute(&p, &os, out.heading_des_rad, out.surge_des_mps, 0.0, dt);
+        os = os.rk4_step(&p, tau, Tau::default(), [0.0; 2], dt);
+        ts = [ts[0] + v_ts[0] * dt, ts[1] + v_ts[1] * dt];
+        cpa_m = cpa_m.min(distance_m(os.position(), ts));
+        let h = wrap_pi(os.heading_rad).to_degrees();
+        port = port.max(-h);
+        starboard = starboard.max(h);
+    }
+    (cpa_m, port, starboard)
+}
+
+#[test]
+fn a_stand_on_ship_that_must_act_passes_a_ship_crossing_from_port_at_a_margin() {
+    // crossing-stand-on.toml: the target crosses from port on a collision course and never
+    // gives way. The own ship stands on, then acts (rule 17(b)) without turning to port
+    // towards it (rule 17(c)), and passes it beyond the minimum CPA of 100 m. The paper's
+    // field, tilted by gamma, ran the boat beside the target (64 m in the scenario).
+    let (cpa_m, port_deg, _) = stand_on_closed_loop([1000.0, -1000.0], [0.0, 7.0], 7.0, 300.0);
+    assert!(cpa_m > 100.0, "CPA {cpa_m:.1} m");
+    assert!(port_deg < 5.0, "turned {port_deg:.1} deg to port");
+}
+
+#[test]
+fn a_stand_on_ship_being_overtaken_that_must_act_opens_the_range() {
+    // being-overtaken.toml turned North: a 7 m/s target 500 m astern on the same track
+    // overtakes the 3 m/s own ship and never gives way. The paper's field passed it at 56 m.
+    let (cpa_m, _, starboard_deg) = stand_on_closed_loop([-500.0, 0.0], [7.0, 0.0], 3.0, 400.0);
+    assert!(cpa_m > 100.0, "CPA {cpa_m:.1} m");
+    assert!(
+        starboard_deg > 30.0,
+        "a readily apparent turn: {starboard_deg:.1} deg"
+    );
+}
