@@ -24,6 +24,8 @@
 # FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/runs-lib.sh
+source scripts/runs-lib.sh
 
 usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 bad() { echo "error: $1" >&2; usage >&2; exit 2; }
@@ -59,17 +61,7 @@ else
   case "$controller" in ""|nmpc|nmpc-no-observer|pid) ;; *) bad "--controller $controller: expected nmpc, nmpc-no-observer or pid" ;; esac
 fi
 
-# FAIRWAY_BIN_DIR names a folder of built binaries to use as they are (the tests set it).
-if [ -n "${FAIRWAY_BIN_DIR:-}" ]; then
-  bin=$FAIRWAY_BIN_DIR
-else
-  echo "batch: building the release binaries" >&2
-  if ! cargo build --release --quiet --bins; then
-    echo "error: the build failed" >&2
-    exit 1
-  fi
-  bin=${CARGO_TARGET_DIR:-target}/release
-fi
+fairway_bins batch
 
 if [ "$merge_only" = 1 ]; then
   out=${out:-${roots[0]}}
@@ -86,43 +78,17 @@ if [ "$total" -eq 0 ]; then
   echo "batch: shard $shard of $src has no scenario files" >&2
 fi
 
+# Run i: DIR/runs/<file stem>/.
 run_one() {
-  local file=$1 name dir rc=0
-  name=$(basename "$file" .toml)
-  dir=$out/runs/$name
-  rm -rf "$dir"
-  mkdir -p "$dir"
-  local args=(--scenario "$file" --out "$dir" --quiet)
+  local file=${files[$1]} args=()
+  args=(--scenario "$file")
   [ -z "$controller" ] || args+=(--controller "$controller")
-  "$bin/fairway-supervisor" "${args[@]}" > "$dir/supervisor.log" 2>&1 || rc=$?
-  echo "$rc" > "$dir/exit_code"
-}
-
-finished=0
-progress() {
-  if [ -t 2 ]; then
-    printf '\rbatch: %d/%d runs done' "$finished" "$total" >&2
-    [ "$finished" -lt "$total" ] || echo >&2
-  else
-    printf 'batch: %d/%d runs done\n' "$finished" "$total" >&2
-  fi
+  run_supervised "$out/runs/$(basename "$file" .toml)" "${args[@]}"
 }
 trap 'echo >&2; echo "batch: interrupted" >&2; kill $(jobs -p) 2>/dev/null; wait; exit 130' INT TERM
 
 echo "batch: $total scenarios (shard $shard), $jobs at a time -> $out" >&2
-running=0
-for f in "${files[@]}"; do
-  while [ "$running" -ge "$jobs" ]; do
-    wait -n || true
-    running=$((running - 1)); finished=$((finished + 1)); progress
-  done
-  run_one "$f" &
-  running=$((running + 1))
-done
-while [ "$running" -gt 0 ]; do
-  wait -n || true
-  running=$((running - 1)); finished=$((finished + 1)); progress
-done
+run_pool batch "$jobs" "$total" run_one
 
 dirs=()
 status=0

@@ -14,6 +14,8 @@
 # FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/runs-lib.sh
+source scripts/runs-lib.sh
 
 usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
 out=out/experiments
@@ -33,17 +35,7 @@ scenarios=(head-on crossing-give-way overtaking anti-grounding
            crossing-give-way-disturbed combined-model-error disturbance-correction)
 controllers=(nmpc nmpc-no-observer pid)
 
-# FAIRWAY_BIN_DIR names a folder of built binaries to use as they are (the tests set it).
-if [ -n "${FAIRWAY_BIN_DIR:-}" ]; then
-  bin=$FAIRWAY_BIN_DIR
-else
-  echo "experiments: building the release binaries" >&2
-  if ! cargo build --release --quiet --bins; then
-    echo "error: the build failed" >&2
-    exit 1
-  fi
-  bin=${CARGO_TARGET_DIR:-target}/release
-fi
+fairway_bins experiments
 
 mkdir -p "$out/runs"
 plan=$out/plan.tsv
@@ -57,52 +49,24 @@ for s in "${scenarios[@]}"; do
 done
 total=${#names[@]}
 
-# One run: its outputs, the supervisor's output and its exit status in DIR/runs/<name>/.
+# Run i: its outputs, the supervisor's output and its exit status in DIR/runs/<name>/.
 run_one() {
-  local name=$1 file=$2 ctl=$3 dir=$out/runs/$1 rc=0
-  rm -rf "$dir"
-  mkdir -p "$dir"
+  local file=${files[$1]} dir=$out/runs/${names[$1]}
   if [ ! -f "$file" ]; then
+    rm -rf "$dir"
+    mkdir -p "$dir"
     echo "error: $file: no such scenario file" > "$dir/supervisor.log"
     echo 2 > "$dir/exit_code"
     return 0
   fi
-  "$bin/fairway-supervisor" --scenario "$file" --controller "$ctl" --out "$dir" --quiet \
-    > "$dir/supervisor.log" 2>&1 || rc=$?
-  echo "$rc" > "$dir/exit_code"
-}
-
-finished=0
-progress() {
-  local width=30 filled=$((finished * 30 / total))
-  local bar
-  bar=$(printf '%*s' "$filled" '' | tr ' ' '#')$(printf '%*s' $((width - filled)) '' | tr ' ' '.')
-  if [ -t 2 ]; then
-    printf '\rexperiments: [%s] %d/%d runs done' "$bar" "$finished" "$total" >&2
-    [ "$finished" -lt "$total" ] || echo >&2
-  else
-    printf 'experiments: [%s] %d/%d runs done\n' "$bar" "$finished" "$total" >&2
-  fi
+  run_supervised "$dir" --scenario "$file" --controller "${ctls[$1]}"
 }
 
 # Ctrl-C: stop the runs (each supervisor cleans up after its processes) and leave.
 trap 'echo >&2; echo "experiments: interrupted" >&2; kill $(jobs -p) 2>/dev/null; wait; exit 130' INT TERM
 
 echo "experiments: $total runs, $jobs at a time -> $out" >&2
-running=0
-progress
-for i in "${!names[@]}"; do
-  while [ "$running" -ge "$jobs" ]; do
-    wait -n || true
-    running=$((running - 1)); finished=$((finished + 1)); progress
-  done
-  run_one "${names[$i]}" "${files[$i]}" "${ctls[$i]}" &
-  running=$((running + 1))
-done
-while [ "$running" -gt 0 ]; do
-  wait -n || true
-  running=$((running - 1)); finished=$((finished + 1)); progress
-done
+run_pool experiments "$jobs" "$total" run_one
 
 failed=()
 for n in "${names[@]}"; do

@@ -46,5 +46,6 @@ pub mod geometry;
 pub mod los;
 pub mod params;
 pub mod pid;
+pub mod schedule;
 
 pub use error::InvalidParam;

@@ -13,6 +13,7 @@ use fairway_model::dynamics::VesselState;
 use fairway_model::los::{LosGuidance, LosNewError};
 use fairway_model::params::VesselParams;
 use fairway_model::pid::FlshController;
+use fairway_model::schedule::RateGrid;
 use fairway_scenario::{convert, Scenario};
 use fairway_types::{
     ControlCommand, ControllerKind, GuidanceMode, GuidanceReference, VesselStateSample,
@@ -24,9 +25,7 @@ pub struct Baseline {
     params: VesselParams,
     los: LosGuidance,
     pid: FlshController,
-    period_ns: u64,
-    next_due_ns: u64,
-    last_ns: Option<u64>,
+    schedule: RateGrid,
 }
 
 /// One control step's outputs.
@@ -49,28 +48,13 @@ impl Baseline {
             params: VesselParams::telemetron(),
             los,
             pid: FlshController::new(convert::flsh_gains(&scenario.controller.pid)),
-            period_ns: (1e9 / scenario.controller.rate_hz).round() as u64,
-            next_due_ns: 0,
-            last_ns: None,
+            schedule: RateGrid::from_rate_hz(scenario.controller.rate_hz),
         })
     }
 
     /// Whether a control step is due at `sim_time_ns` (the controller runs at its own rate).
     pub fn due(&self, sim_time_ns: u64) -> bool {
-        sim_time_ns >= self.next_due_ns
-    }
-
-    /// Advances the rate grid and returns the time since the previous step \[s\].
-    fn tick(&mut self, sim_time_ns: u64) -> f64 {
-        let dt_s = self
-            .last_ns
-            .map_or(0.0, |t| sim_time_ns.saturating_sub(t) as f64 * 1e-9);
-        self.last_ns = Some(sim_time_ns);
-        // Stay on the grid of the period, whatever the caller's tick jitter.
-        while self.next_due_ns <= sim_time_ns {
-            self.next_due_ns += self.period_ns;
-        }
-        dt_s
+        self.schedule.due(sim_time_ns)
     }
 
     fn command(
@@ -102,14 +86,14 @@ impl Baseline {
         state: &VesselStateSample,
         r: &GuidanceReference,
     ) -> ControlCommand {
-        let dt_s = self.tick(sim_time_ns);
+        let dt_s = self.schedule.step(sim_time_ns);
         let x = convert::state_from_sample(state);
         self.command(&x, r.heading_des_rad, r.surge_des_mps, dt_s)
     }
 
     /// One control step on the own LOS for the measured `state` at `sim_time_ns`.
     pub fn step(&mut self, sim_time_ns: u64, state: &VesselStateSample) -> BaselineOutput {
-        let dt_s = self.tick(sim_time_ns);
+        let dt_s = self.schedule.step(sim_time_ns);
         let x = convert::state_from_sample(state);
         let los = self.los.update(x.position(), dt_s);
         // At the end of the path: stop on the last leg's heading.

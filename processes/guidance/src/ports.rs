@@ -14,6 +14,7 @@ use crate::colreg::{Role, Situation};
 use crate::{EncounterStatus, Guidance, GuidanceParams, Mode, OwnShip, Track};
 use fairway_model::geometry::rotate_body_to_ned;
 use fairway_model::los::LosGuidance;
+use fairway_model::schedule::RateGrid;
 use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
@@ -135,9 +136,7 @@ pub enum GuidanceBuildError {
 pub struct GuidanceNode {
     guidance: Guidance,
     los: LosGuidance,
-    period_ns: u64,
-    next_due_ns: u64,
-    last_ns: Option<u64>,
+    schedule: RateGrid,
 }
 
 impl GuidanceNode {
@@ -150,9 +149,7 @@ impl GuidanceNode {
         Ok(Self {
             guidance: Guidance::new(params(&scenario.guidance)),
             los,
-            period_ns: (1e9 / scenario.guidance.rate_hz).round() as u64,
-            next_due_ns: 0,
-            last_ns: None,
+            schedule: RateGrid::from_rate_hz(scenario.guidance.rate_hz),
         })
     }
 
@@ -165,13 +162,7 @@ impl GuidanceNode {
         tracks: &[Track],
         grounding_points: &[[f64; 2]],
     ) -> (GuidanceReference, ColregStatus) {
-        let dt_s = self
-            .last_ns
-            .map_or(0.0, |t| sim_time_ns.saturating_sub(t) as f64 * 1e-9);
-        self.last_ns = Some(sim_time_ns);
-        while self.next_due_ns <= sim_time_ns {
-            self.next_due_ns += self.period_ns;
-        }
+        let dt_s = self.schedule.step(sim_time_ns);
         let los = self.los.update([s.north_m, s.east_m], dt_s);
         let u_sp = if los.finished { 0.0 } else { los.speed_des_mps };
         let own = OwnShip {
@@ -211,7 +202,7 @@ impl GuidanceNode {
     }
 
     fn due(&self, sim_time_ns: u64) -> bool {
-        sim_time_ns >= self.next_due_ns
+        self.schedule.due(sim_time_ns)
     }
 }
 

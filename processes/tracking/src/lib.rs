@@ -31,6 +31,7 @@ pub mod nmea;
 pub mod ports;
 pub mod tracker;
 
+use fairway_model::schedule::RateGrid;
 use fairway_scenario::Scenario;
 use fairway_types::{AisReports, GroundingPoints, RadarScan, TrackList};
 use grounding::GroundingLookup;
@@ -49,8 +50,7 @@ pub enum TrackingBuildError {
 pub struct TrackingNode {
     tracker: Tracker,
     grounding: Option<GroundingLookup>,
-    period_ns: u64,
-    next_due_ns: u64,
+    schedule: RateGrid,
 }
 
 impl TrackingNode {
@@ -74,8 +74,7 @@ impl TrackingNode {
         Self {
             tracker,
             grounding,
-            period_ns: (1e9 / rate_hz).round().max(1.0) as u64,
-            next_due_ns: 0,
+            schedule: RateGrid::from_rate_hz(rate_hz),
         }
     }
 
@@ -101,16 +100,14 @@ impl TrackingNode {
 
     /// Whether a publication is due at `t_ns`.
     pub fn due(&self, t_ns: u64) -> bool {
-        t_ns >= self.next_due_ns
+        self.schedule.due(t_ns)
     }
 
     /// The publication at `t_ns` for the own ship at `own_ne` (`[north_m, east_m]`): tracks
     /// predicted to `t_ns`, and the grounding points when there is a chart. Advances the
     /// schedule past `t_ns`.
     pub fn publish(&mut self, t_ns: u64, own_ne: [f64; 2]) -> (TrackList, Option<GroundingPoints>) {
-        while self.next_due_ns <= t_ns {
-            self.next_due_ns += self.period_ns;
-        }
+        self.schedule.step(t_ns);
         self.tracker.maintain(t_ns);
         let tracks = self.tracker.track_list(t_ns);
         let hazards = self.grounding.as_mut().map(|g| g.query(own_ne));
