@@ -13,8 +13,6 @@
 //! velocities and forces marked "body" are in the body frame (surge forward, sway starboard,
 //! yaw clockwise). Units are in every field name.
 
-#![warn(missing_docs)]
-
 use iceoryx2::prelude::*;
 use serde::Serialize;
 

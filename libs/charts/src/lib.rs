@@ -88,8 +88,6 @@
 //! [`Hazards::k_closest_within`]; a uniform grid over the area edges answers
 //! [`Hazards::contains`] (inside a hazard = aground).
 
-#![warn(missing_docs)]
-
 mod chart;
 mod error;
 #[cfg(feature = "gdal")]

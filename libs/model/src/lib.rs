@@ -37,8 +37,6 @@
 //! assert!(x.east_m > 400.0 && (x.north_m - 400.0).abs() < 5.0);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod dynamics;
 pub mod environment;
 pub mod error;

@@ -10,8 +10,6 @@
 //! Angles are degrees in files (clockwise from North; disturbance directions are where the wind
 //! blows / the water flows / the waves travel **towards**), radians in code.
 
-#![warn(missing_docs)]
-
 pub mod convert;
 pub mod nmpc;
 pub mod observer;

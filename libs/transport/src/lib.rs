@@ -18,8 +18,6 @@
 //! # Ok::<(), fairway_transport::BusError>(())
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod cleanup;
 pub mod cli;
 pub mod driver;

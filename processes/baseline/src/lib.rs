@@ -5,8 +5,6 @@
 //! [`Baseline`] is plain logic fed with states and their simulated time; [`ports`] ties it to
 //! the bus.
 
-#![warn(missing_docs)]
-
 pub mod ports;
 
 use fairway_model::dynamics::VesselState;

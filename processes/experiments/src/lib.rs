@@ -1,5 +1,5 @@
-//! Offline tools over finished runs: the paper's experiment report, the merged table of a batch,
-//! and random scenarios for Monte Carlo.
+//! Offline tools: the paper's experiment report, the merged table of a batch, random scenarios
+//! for Monte Carlo and the tracker's evaluation against the truth.
 //!
 //! These run after (or before) the pipeline, never inside it: they read what the recorder wrote
 //! (`summary.json`, `run.mcap`, the resolved `scenario.toml`) or write scenario files the
@@ -10,7 +10,9 @@
 //! - `fairway-batch select DIR [--shard I/N]` lists a shard's scenario files and
 //!   `fairway-batch merge ROOT... --out DIR` merges run summaries into `summary.csv` and
 //!   `summary.md`, behind `scripts/batch.sh`;
-//! - `fairway-scenario-gen --count N --seed S --out DIR [--config FILE]`: Monte Carlo encounters.
+//! - `fairway-scenario-gen --count N --seed S --out DIR [--config FILE]`: Monte Carlo encounters;
+//! - `tracking-eval [--json] [--scenario FILE]...`: the tracker against the truth, offline
+//!   (the plant's sensor models and the tracker in one process, no IPC).
 //!
 //! ```
 //! use fairway_experiments::shard::Shard;
@@ -19,8 +21,6 @@
 //! assert_eq!(shard.select(&files), [&"b.toml", &"e.toml"]);
 //! # Ok::<(), fairway_experiments::shard::ShardParseError>(())
 //! ```
-
-#![warn(missing_docs)]
 
 pub mod claims;
 pub mod figures;

@@ -52,8 +52,6 @@
 //!   approach is past (the pair is opening): no manoeuvres for ships that pass wide or have
 //!   passed. How hard the boat reacts stays the paper's, from the present range.
 
-#![warn(missing_docs)]
-
 pub mod colreg;
 pub mod ports;
 

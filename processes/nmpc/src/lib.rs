@@ -226,8 +226,6 @@
 //! `x0`, the references, `weights`, `bounds`, `model`, `disturbance`, `N` and `dt_s`, and compare
 //! its optimum with `converged`.
 
-#![warn(missing_docs)]
-
 pub mod controller;
 pub mod dump;
 pub mod fallback;

@@ -27,8 +27,6 @@
 //! assert_eq!(out.estimate.tau_hat, [0.0; 3]);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod gain;
 pub mod observer;
 pub mod ports;

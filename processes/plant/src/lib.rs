@@ -13,8 +13,6 @@
 //! Timing convention of the outputs at tick k (time t_k): states are at t_k, `applied` is the
 //! force held over [t_{k-1}, t_k), the disturbance is evaluated at t_k.
 
-#![warn(missing_docs)]
-
 pub mod ports;
 pub mod sensors;
 

@@ -5,8 +5,6 @@
 //! [`log`] (the MCAP format, documented there), [`collect`] (samples to run data) — none of
 //! them knows IPC — and [`ports`], the adapter to the bus.
 
-#![warn(missing_docs)]
-
 pub mod collect;
 pub mod controller_stats;
 pub mod log;

@@ -9,8 +9,6 @@
 //! The plan ([`RunPlan`]) is plain data, built without side effects, so tests check which
 //! processes a scenario needs without starting any.
 
-#![warn(missing_docs)]
-
 pub mod progress;
 
 use fairway_scenario::{ControllerName, Scenario};

@@ -23,8 +23,6 @@
 //! assert!((track.north_m - 110.0).abs() < 1e-9);
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod grounding;
 pub mod kf;
 pub mod nmea;

@@ -11,8 +11,8 @@
 //! in `../shared/data/ais`.
 //!
 //! ```sh
-//! cargo run --release -p fairway-tracking --bin tracking-eval -- --json
-//! cargo run --release -p fairway-tracking --bin tracking-eval -- --scenario my.toml
+//! cargo run --release -p fairway-experiments --bin tracking-eval -- --json
+//! cargo run --release -p fairway-experiments --bin tracking-eval -- --scenario my.toml
 //! ```
 
 use clap::Parser;
