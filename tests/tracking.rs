@@ -110,11 +110,11 @@ fn grounding_points_of_the_real_chart_are_published() {
     // The anti-grounding scenario cut to 20 s, its chart path made absolute.
     let dir = out_dir("tracking-chart-scenario");
     let text = std::fs::read_to_string(scenario("anti-grounding.toml")).unwrap();
-    let chart = repo_root().join("config/scenarios/../../../shared/data/charts/alesund-kartverket");
+    let chart = repo_root().join("config/charts/alesund-kartverket");
     let text = text
         .replace("duration_s = 600.0", "duration_s = 20.0")
         .replace(
-            "path = \"../../../shared/data/charts/alesund-kartverket\"",
+            "path = \"../charts/alesund-kartverket\"",
             &format!("path = {:?}", chart.display().to_string()),
         );
     assert!(text.contains("duration_s = 20.0") && text.contains(&chart.display().to_string()));

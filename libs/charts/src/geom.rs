@@ -7,7 +7,7 @@
 pub type PointNe = [f64; 2];
 
 /// An axis-aligned box in the NED frame, metres.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Bounds {
     /// Southern edge, metres North.
     pub min_north_m: f64,

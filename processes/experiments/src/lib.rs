@@ -1,5 +1,5 @@
 //! Offline tools: the paper's experiment report, the merged table of a batch, random scenarios
-//! for Monte Carlo and the tracker's evaluation against the truth.
+//! for Monte Carlo, the tracker's evaluation against the truth, and chart clipping.
 //!
 //! These run after (or before) the pipeline, never inside it: they read what the recorder wrote
 //! (`summary.json`, `run.mcap`, the resolved `scenario.toml`) or write scenario files the
@@ -12,7 +12,10 @@
 //!   `summary.md`, behind `scripts/batch.sh`;
 //! - `fairway-scenario-gen --count N --seed S --out DIR [--config FILE]`: Monte Carlo encounters;
 //! - `tracking-eval [--json] [--scenario FILE]...`: the tracker against the truth, offline
-//!   (the plant's sensor models and the tracker in one process, no IPC).
+//!   (the plant's sensor models and the tracker in one process, no IPC);
+//! - `fairway-chart-clip --chart SRC --out DIR --scenario FILE...`: a chart in seacharts' layout
+//!   clipped to what the scenarios need ([`chart_clip`]), how `config/charts/alesund-kartverket`
+//!   was made.
 //!
 //! ```
 //! use fairway_experiments::shard::Shard;
@@ -22,6 +25,7 @@
 //! # Ok::<(), fairway_experiments::shard::ShardParseError>(())
 //! ```
 
+pub mod chart_clip;
 pub mod claims;
 pub mod figures;
 pub mod generate;

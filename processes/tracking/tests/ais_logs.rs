@@ -1,5 +1,6 @@
 //! The AIS decoder and the tracker on real NMEA logs (`../shared/data/ais`, beside the
-//! checkout; never copied into the repository).
+//! checkout; never copied into the repository). Missing logs fail the tests unless
+//! `FAIRWAY_ALLOW_MISSING_DATA=1` allows the skip.
 
 use fairway_charts::UtmZone;
 use fairway_tracking::nmea::{AisDecoder, DecodeStats};
@@ -7,16 +8,30 @@ use fairway_tracking::tracker::{Tracker, TrackerParams};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-fn log(name: &str) -> Vec<u8> {
+/// Set to 1 to let a test whose real data is missing pass as skipped instead of failing.
+const ALLOW_MISSING: &str = "FAIRWAY_ALLOW_MISSING_DATA";
+
+/// The log `name`; missing, the test fails, unless `FAIRWAY_ALLOW_MISSING_DATA=1` allows the
+/// skip (then `None`, with the reason printed).
+fn log(name: &str) -> Option<Vec<u8>> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/ais")
         .join(name);
-    std::fs::read(&p).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (the real AIS logs live in ../shared/data beside the checkout)",
-            p.display()
-        )
-    })
+    match std::fs::read(&p) {
+        Ok(bytes) => Some(bytes),
+        Err(e) => {
+            let why = format!(
+                "{}: {e} (the real AIS logs live in ../shared/data beside the checkout)",
+                p.display()
+            );
+            if std::env::var(ALLOW_MISSING).is_ok_and(|v| v == "1") {
+                println!("SKIPPED: {why}; {ALLOW_MISSING}=1 allows it");
+                None
+            } else {
+                panic!("{why}; set {ALLOW_MISSING}=1 to skip the tests that need it")
+            }
+        }
+    }
 }
 
 struct Decoded {
@@ -27,8 +42,8 @@ struct Decoded {
 
 /// Decodes a log line by line, one line per 100 ms of made-up time (the logs carry no time of
 /// reception the decoder could use).
-fn decode(name: &str) -> Decoded {
-    let bytes = log(name);
+fn decode(name: &str) -> Option<Decoded> {
+    let bytes = log(name)?;
     let mut dec = AisDecoder::new(UtmZone {
         zone: 33,
         north: true,
@@ -39,10 +54,10 @@ fn decode(name: &str) -> Decoded {
             positions.push(p);
         }
     }
-    Decoded {
+    Some(Decoded {
         stats: dec.stats(),
         positions,
-    }
+    })
 }
 
 fn distinct_mmsi(d: &Decoded) -> BTreeSet<u32> {
@@ -56,7 +71,7 @@ fn distinct_mmsi(d: &Decoded) -> BTreeSet<u32> {
 /// Counts taken from the text alone, without the decoder: AIVDM/AIVDO sentences, last
 /// fragments of multi-part sets, and single-part sentences with an empty payload.
 fn text_counts(name: &str) -> (u64, u64, u64) {
-    let bytes = log(name);
+    let bytes = log(name).unwrap_or_default();
     let text = String::from_utf8_lossy(&bytes);
     let (mut sentences, mut last_fragments, mut empty) = (0, 0, 0);
     for line in text.lines() {
@@ -160,7 +175,7 @@ fn assert_one_track_per_mmsi(name: &str, d: &Decoded) {
 #[test]
 fn gpsd_log_with_gps_sentences_between() {
     let name = "gpsd_ais-nmea.log";
-    let d = decode(name);
+    let Some(d) = decode(name) else { return };
     assert_consistent(name, &d);
     let s = &d.stats;
     assert_eq!(s.ais_sentences, 183);
@@ -179,7 +194,7 @@ fn gpsd_log_with_gps_sentences_between() {
 #[test]
 fn libais_log_with_every_message_type() {
     let name = "libais_test.aivdm";
-    let d = decode(name);
+    let Some(d) = decode(name) else { return };
     assert_consistent(name, &d);
     let s = &d.stats;
     assert_eq!(s.ais_sentences, 263);
@@ -197,7 +212,7 @@ fn libais_log_with_every_message_type() {
 #[test]
 fn pyais_log_with_empty_payloads_and_lone_first_fragments() {
     let name = "pyais_nmea_data_sample.txt";
-    let d = decode(name);
+    let Some(d) = decode(name) else { return };
     assert_consistent(name, &d);
     let s = &d.stats;
     let (_, _, empty) = text_counts(name);
@@ -218,7 +233,7 @@ fn pyais_log_with_empty_payloads_and_lone_first_fragments() {
 #[test]
 fn a_log_without_ais_gives_nothing_and_no_error() {
     let name = "gpsd_bundg_zeus_9.log";
-    let d = decode(name);
+    let Some(d) = decode(name) else { return };
     assert_consistent(name, &d);
     assert_eq!(d.stats.ais_sentences, 0);
     assert_eq!(d.stats.not_ais, 4999);

@@ -3,19 +3,27 @@
 
 use std::path::PathBuf;
 
-/// `shared/data/charts/<name>` beside the checkout, or `None` (with the reason printed) when
-/// that folder is missing. Only a missing folder skips: a chart that is there must load.
+/// Set to 1 to let a test whose real data is missing pass as skipped instead of failing.
+pub const ALLOW_MISSING: &str = "FAIRWAY_ALLOW_MISSING_DATA";
+
+/// `shared/data/charts/<name>` beside the checkout. Missing, the test fails, unless
+/// `FAIRWAY_ALLOW_MISSING_DATA=1` allows the skip: then `None`, with the reason printed. A
+/// chart that is there must load.
 pub fn chart_path(name: &str) -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/charts");
     let p = dir.join(name);
     if p.exists() {
-        Some(p)
-    } else {
-        println!(
-            "SKIPPED: {} is missing (the real charts live in ../shared/data beside the checkout)",
-            p.display()
-        );
+        return Some(p);
+    }
+    let why = format!(
+        "{} is missing (the real charts live in ../shared/data beside the checkout)",
+        p.display()
+    );
+    if std::env::var(ALLOW_MISSING).is_ok_and(|v| v == "1") {
+        println!("SKIPPED: {why}; {ALLOW_MISSING}=1 allows it");
         None
+    } else {
+        panic!("{why}; set {ALLOW_MISSING}=1 to skip the tests that need it");
     }
 }
 
