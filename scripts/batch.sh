@@ -8,7 +8,8 @@
 # count), each through the supervisor with its own iceoryx2 prefix, into
 # DIR/runs/<file stem>/ (outputs, supervisor.log, exit_code), then merges the summaries into
 # DIR/summary.csv and DIR/summary.md; a failed run is a row with its status.
-# Default DIR: out/batch/<name of DIR_OF_SCENARIOS>. --controller overrides every scenario's.
+# Default DIR: out/batch/<name of DIR_OF_SCENARIOS> in the directory you run it from (paths are
+# relative to it). --controller overrides every scenario's.
 #
 # --shard I/N (0-based, 0 <= I < N) runs only the files whose sorted index k has k % N == I,
 # and writes that shard's table to DIR/shard-I-of-N/summary.{csv,md}. On a cluster, one job
@@ -20,21 +21,23 @@
 # --merge-only merges every run under the ROOTs (a batch output folder with runs/, a folder
 # of run folders, or run folders; default --out: the first ROOT) without running anything.
 #
-# Exit status: 0 every run completed, 1 a run failed (the tables name it), 2 bad arguments.
+# Exit status: 0 every run completed, 1 a run failed (the tables name it), 2 bad arguments
+# (also a scenario folder that cannot be listed or holds no *.toml).
 # FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+# shellcheck source=scripts/build-lib.sh
+source "$(dirname "$0")/build-lib.sh"
 # shellcheck source=scripts/runs-lib.sh
-source scripts/runs-lib.sh
+source "$fairway_root/scripts/runs-lib.sh"
 
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
 bad() { echo "error: $1" >&2; usage >&2; exit 2; }
 
 src=""; out=""; shard="0/1"; sharded=0; merge_only=0; controller=""; roots=()
 jobs=$(nproc 2>/dev/null || echo 2)
 while [ $# -gt 0 ]; do
   case "$1" in
-    --out)        [ $# -ge 2 ] || bad "--out needs a folder"; out=$2; shift 2 ;;
+    --out)        [ $# -ge 2 ] || bad "--out needs a folder"; out=$(fairway_abs "$2"); shift 2 ;;
     --jobs)       [ $# -ge 2 ] && [[ $2 =~ ^[1-9][0-9]*$ ]] || bad "--jobs needs a number >= 1"
                   jobs=$2; shift 2 ;;
     --shard)      [ $# -ge 2 ] && [[ $2 =~ ^[0-9]+/[0-9]+$ ]] || bad "--shard needs I/N, e.g. 0/4"
@@ -46,7 +49,7 @@ while [ $# -gt 0 ]; do
     --merge-only) merge_only=1; shift ;;
     -h|--help)    usage; exit 0 ;;
     -*)           bad "unknown option $1" ;;
-    *)            if [ "$merge_only" = 1 ]; then roots+=("$1"); elif [ -z "$src" ]; then src=$1
+    *)            if [ "$merge_only" = 1 ]; then roots+=("$(fairway_abs "$1")"); elif [ -z "$src" ]; then src=$(fairway_abs "$1")
                   else bad "one scenario folder only (found $src and $1)"; fi
                   shift ;;
   esac
@@ -69,11 +72,17 @@ if [ "$merge_only" = 1 ]; then
   exec "$bin/fairway-batch" merge "${roots[@]}" --out "$out" --check
 fi
 
-out=${out:-out/batch/$(basename "$(cd "$src" && pwd)")}
-mkdir -p "$out/runs"
+out=${out:-$(fairway_abs "out/batch/$(basename "$(cd "$src" && pwd)")")}
 
-mapfile -t files < <("$bin/fairway-batch" select "$src" --shard "$shard")
+# The selection's own status counts (a process substitution would lose it): a folder that
+# cannot be listed, or holds no scenario file at all, is bad input; an empty shard of a
+# folder that has some is not (more shards than files).
+listing=$("$bin/fairway-batch" select "$src" --shard "$shard") || bad "cannot select the scenarios of $src"
+compgen -G "$src/*.toml" > /dev/null || bad "$src: no scenario files (*.toml)"
+files=()
+[ -z "$listing" ] || mapfile -t files <<< "$listing"
 total=${#files[@]}
+mkdir -p "$out/runs"
 if [ "$total" -eq 0 ]; then
   echo "batch: shard $shard of $src has no scenario files" >&2
 fi

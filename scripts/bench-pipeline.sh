@@ -8,21 +8,43 @@
 # the supervisor's total is reported beside it.
 #
 #   scripts/bench-pipeline.sh [RUNS] > bench.json
+#
+# A run that fails stops the benchmark with the supervisor's output on stderr and its exit
+# status (2 bad input, 1 failure).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+# shellcheck source=scripts/build-lib.sh
+source "$(dirname "$0")/build-lib.sh"
 runs=${1:-5}
-cargo build --release --quiet --bins
-sup="${CARGO_TARGET_DIR:-target}/release/fairway-supervisor"
+[[ $runs =~ ^[1-9][0-9]*$ ]] || { echo "error: RUNS: expected a number >= 1, found $runs" >&2; exit 2; }
+fairway_build bench-pipeline
+scenarios=$fairway_root/config/scenarios
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-for i in $(seq 1 "$runs"); do
-  "$sup" --scenario config/scenarios/bench-300s.toml --out "$tmp/lockstep-$i" --quiet 2>/dev/null
-  "$sup" --scenario config/scenarios/bench-300s.toml --out "$tmp/pid-$i" --controller pid --quiet 2>/dev/null
-done
-"$sup" --scenario config/scenarios/smoke.toml --out "$tmp/realtime" --clock realtime \
-  --time-scale 1 --quiet 2>/dev/null
+# bench_run NAME ARGS...: one supervised run into $tmp/NAME; its output is kept and shown if
+# it fails.
+bench_run() {
+  local name=$1 rc=0
+  shift
+  "$bin/fairway-supervisor" "$@" --out "$tmp/$name" --quiet > "$tmp/$name.log" 2>&1 || rc=$?
+  if [ "$rc" -ne 0 ]; then
+    echo "bench-pipeline: run $name failed (exit $rc):" >&2
+    cat "$tmp/$name.log" >&2
+    local f
+    for f in "$tmp/$name"/logs/*.log; do
+      [ -s "$f" ] || continue
+      echo "--- $(basename "$f") (last lines)" >&2
+      tail -n 5 "$f" >&2
+    done
+    exit "$rc"
+  fi
+}
 
+for i in $(seq 1 "$runs"); do
+  bench_run "lockstep-$i" --scenario "$scenarios/bench-300s.toml"
+  bench_run "pid-$i" --scenario "$scenarios/bench-300s.toml" --controller pid
+done
+bench_run realtime --scenario "$scenarios/smoke.toml" --clock realtime --time-scale 1
 python3 - "$tmp" "$runs" <<'PY'
 import json, sys, statistics
 tmp, runs = sys.argv[1], int(sys.argv[2])

@@ -8,22 +8,24 @@
 # through the multi-process pipeline, N at a time (default: the core count), each run with
 # its own iceoryx2 prefix (the supervisor makes a fresh one per run). Writes
 # DIR/runs/<scenario>-<controller>/ (the run's outputs, supervisor.log, exit_code),
-# DIR/plan.tsv, and DIR/report.md with DIR/figures/. Default DIR: out/experiments.
+# DIR/plan.tsv, and DIR/report.md with DIR/figures/. Default DIR: out/experiments in the
+# directory you run it from (paths are relative to it).
 # Exit status: 0 every run completed, 1 a run or the report failed (the report, when
 # written, names the failed runs), 2 bad arguments.
 # FAIRWAY_BIN_DIR=DIR uses the binaries in DIR as they are and skips the build.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+# shellcheck source=scripts/build-lib.sh
+source "$(dirname "$0")/build-lib.sh"
 # shellcheck source=scripts/runs-lib.sh
-source scripts/runs-lib.sh
+source "$fairway_root/scripts/runs-lib.sh"
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
-out=out/experiments
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
+out=$(fairway_abs out/experiments)
 jobs=$(nproc 2>/dev/null || echo 2)
 while [ $# -gt 0 ]; do
   case "$1" in
     --out)  [ $# -ge 2 ] || { echo "error: --out needs a folder" >&2; usage >&2; exit 2; }
-            out=$2; shift 2 ;;
+            out=$(fairway_abs "$2"); shift 2 ;;
     --jobs) [ $# -ge 2 ] && [[ $2 =~ ^[1-9][0-9]*$ ]] || { echo "error: --jobs needs a number >= 1" >&2; usage >&2; exit 2; }
             jobs=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -43,7 +45,7 @@ echo "# run	scenario	controller" > "$plan"
 names=(); files=(); ctls=()
 for s in "${scenarios[@]}"; do
   for c in "${controllers[@]}"; do
-    names+=("$s-$c"); files+=("config/scenarios/$s.toml"); ctls+=("$c")
+    names+=("$s-$c"); files+=("$fairway_root/config/scenarios/$s.toml"); ctls+=("$c")
     printf '%s\t%s\t%s\n' "$s-$c" "$s" "$c" >> "$plan"
   done
 done

@@ -1,18 +1,11 @@
-# Shared by experiments.sh and batch.sh (sourced, not run): the binaries, one supervised run,
-# and a pool of background runs with a progress bar.
+# Shared by experiments.sh and batch.sh (sourced, not run, after build-lib.sh): the binaries,
+# one supervised run, and a pool of background runs with a progress bar.
 
-# Sets $bin: FAIRWAY_BIN_DIR as it is (the tests set it), else the release build. $1: label.
+# Sets $bin: FAIRWAY_BIN_DIR as it is (the tests set it), else the release build of
+# build-lib.sh. $1: label.
 fairway_bins() {
-  if [ -n "${FAIRWAY_BIN_DIR:-}" ]; then
-    bin=$FAIRWAY_BIN_DIR
-    return
-  fi
-  echo "$1: building the release binaries" >&2
-  if ! cargo build --release --quiet --bins; then
-    echo "error: the build failed" >&2
-    exit 1
-  fi
-  bin=${CARGO_TARGET_DIR:-target}/release
+  [ -n "${FAIRWAY_BIN_DIR:-}" ] || echo "$1: building the release binaries" >&2
+  fairway_build "$1"
 }
 
 # run_supervised DIR ARGS...: one run of the supervisor with ARGS into a fresh DIR, its output

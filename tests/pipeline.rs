@@ -318,7 +318,7 @@ fn default_scenario_gives_way_to_starboard_among_the_islets_and_reaches_the_goal
         .lines()
         .find_map(|l| l.strip_prefix("scenario=").map(str::to_string))
         .expect("run-all.sh names its default scenario");
-    assert_eq!(default, "config/scenarios/archipelago.toml");
+    assert_eq!(default, "$fairway_root/config/scenarios/archipelago.toml");
     let out = out_dir("default");
     let r = supervisor(&[
         "--scenario",

@@ -134,6 +134,53 @@ pub enum ChartFormat {
     FileGdb,
 }
 
+impl ChartFormat {
+    /// The format [`Chart::load`] reads `path` as: a `.gdb` folder, a folder with seacharts
+    /// layers, a `.geojson`/`.json` file or a `.000` file; `None` for anything else (or nothing
+    /// at `path`). Looks at names only, reads no data.
+    pub fn detect(path: &Path) -> Option<ChartFormat> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
+        if path.is_dir() {
+            if ext == "gdb" {
+                Some(ChartFormat::FileGdb)
+            } else {
+                crate::seacharts::is_seacharts_dir(path).then_some(ChartFormat::Seacharts)
+            }
+        } else if !path.is_file() {
+            None
+        } else if ext == "geojson" || ext == "json" {
+            Some(ChartFormat::GeoJson)
+        } else if ext == "000" {
+            Some(ChartFormat::S57)
+        } else {
+            None
+        }
+    }
+
+    /// Whether this build reads the format: S-57 and file geodatabases need the `gdal` feature
+    /// (which the scripts turn on when they find GDAL).
+    pub fn readable(self) -> bool {
+        match self {
+            ChartFormat::Seacharts | ChartFormat::GeoJson => true,
+            ChartFormat::S57 | ChartFormat::FileGdb => cfg!(feature = "gdal"),
+        }
+    }
+
+    /// A name for messages: `seacharts shapefiles`, `GeoJSON`, `S-57`, `file geodatabase`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ChartFormat::Seacharts => "seacharts shapefiles",
+            ChartFormat::GeoJson => "GeoJSON",
+            ChartFormat::S57 => "S-57",
+            ChartFormat::FileGdb => "file geodatabase",
+        }
+    }
+}
+
 /// Source facts that are not features: edition and update of an S-57 cell.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct ChartMetadata {
@@ -177,32 +224,22 @@ impl Chart {
                 path: path.to_path_buf(),
             });
         }
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .unwrap_or_default();
-        let builder = if path.is_dir() && ext == "gdb" {
-            load_fgdb(path, options)?
-        } else if path.is_dir() {
-            if !crate::seacharts::is_seacharts_dir(path) {
+        let builder = match ChartFormat::detect(path) {
+            Some(ChartFormat::FileGdb) => load_fgdb(path, options)?,
+            Some(ChartFormat::Seacharts) => crate::seacharts::load(path)?,
+            Some(ChartFormat::GeoJson) => {
+                let text = std::fs::read_to_string(path).map_err(|source| ChartLoadError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
+                crate::geojson::parse(path, &text)?
+            }
+            Some(ChartFormat::S57) => load_s57(path, options)?,
+            None => {
                 return Err(ChartLoadError::UnknownFormat {
                     path: path.to_path_buf(),
-                });
+                })
             }
-            crate::seacharts::load(path)?
-        } else if ext == "geojson" || ext == "json" {
-            let text = std::fs::read_to_string(path).map_err(|source| ChartLoadError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            crate::geojson::parse(path, &text)?
-        } else if ext == "000" {
-            load_s57(path, options)?
-        } else {
-            return Err(ChartLoadError::UnknownFormat {
-                path: path.to_path_buf(),
-            });
         };
         builder.finish(options)
     }

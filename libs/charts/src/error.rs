@@ -27,7 +27,7 @@ pub enum ChartLoadError {
         path: PathBuf,
     },
     /// The format needs a cargo feature this build does not have.
-    #[error("{}: reading {format} needs fairway-charts built with the cargo feature `{feature}`", path.display())]
+    #[error("{}: reading {format} needs fairway-charts built with the cargo feature `{feature}`: {}", path.display(), crate::GDAL_HOW_TO)]
     FeatureDisabled {
         /// The chart.
         path: PathBuf,

@@ -107,4 +107,9 @@ pub use error::{ChartLoadError, ChartOptionsError};
 pub use geom::{Bounds, PointNe, Ring};
 pub use hazards::{HazardArea, HazardLine, HazardPoint, HazardStats, Hazards};
 pub use options::ChartOptions;
+
+/// How to get a build that reads S-57 and file geodatabases, for messages.
+pub const GDAL_HOW_TO: &str = "install GDAL (apt-get install -y libgdal-dev) and run the scripts \
+    again, which build with it whenever pkg-config finds it (by hand: cargo build --release \
+    --features fairway-charts/gdal)";
 pub use projection::{ChartFrame, UtmZone};

@@ -878,6 +878,27 @@ impl Scenario {
                     &c.path.display().to_string(),
                 ));
             }
+            match fairway_charts::ChartFormat::detect(&c.path) {
+                None => {
+                    return Err(v.err(
+                        "chart.path",
+                        "a chart: a seacharts folder, .geojson/.json, S-57 .000 or .gdb",
+                        &c.path.display().to_string(),
+                    ))
+                }
+                Some(f) if !f.readable() => {
+                    return Err(v.err(
+                        "chart.path",
+                        &format!(
+                            "a chart this build reads ({} needs GDAL: {})",
+                            f.name(),
+                            fairway_charts::GDAL_HOW_TO
+                        ),
+                        &c.path.display().to_string(),
+                    ))
+                }
+                Some(_) => {}
+            }
         }
         let e = &self.evaluation;
         v.range("evaluation.collision_m", e.collision_m, 0.0, 1e4, false)?;

@@ -173,3 +173,25 @@ fn every_shipped_scenario_and_the_readme_example_load() {
         .unwrap();
     parse(example).unwrap_or_else(|e| panic!("README example: {e}"));
 }
+
+#[test]
+fn a_chart_format_this_build_cannot_read_is_refused_with_how_to_get_it() {
+    let dir = std::env::temp_dir().join(format!("fairway-scenario-s57-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cell = dir.join("CELL.000");
+    std::fs::write(&cell, b"not read at validation").unwrap();
+    let unknown = dir.join("chart.txt");
+    std::fs::write(&unknown, b"").unwrap();
+    let with = |p: &Path| format!("{MINIMAL}[chart]\npath = {:?}\n", p.display().to_string());
+    let s57 = parse(&with(&cell));
+    if fairway_charts::ChartFormat::S57.readable() {
+        assert!(s57.is_ok(), "{s57:?}");
+    } else {
+        let e = s57.unwrap_err().to_string();
+        assert!(e.contains("key `chart.path`") && e.contains("S-57 needs GDAL"), "{e}");
+        assert!(e.contains("apt-get install -y libgdal-dev"), "{e}");
+    }
+    let e = parse(&with(&unknown)).unwrap_err().to_string();
+    assert!(e.contains("key `chart.path`: expected a chart"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
