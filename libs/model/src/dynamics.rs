@@ -31,6 +31,7 @@
 //! assert!((x[3] - steady_surge_speed(&p, 13_100.0)).abs() < 1e-3);
 //! ```
 
+use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{rotate_ned_to_body, wrap_pi};
@@ -170,9 +171,7 @@ pub fn damping(p: &VesselParams, nu: [f64; 3]) -> [f64; 3] {
 
 /// `C(nu) nu + D(nu) nu`, the left-hand-side velocity terms of the current-free model.
 pub fn coriolis_damping(p: &VesselParams, nu: [f64; 3]) -> [f64; 3] {
-    let c = coriolis(p, nu);
-    let d = damping(p, nu);
-    [c[0] + d[0], c[1] + d[1], c[2] + d[2]]
+    (Vector3::from(coriolis(p, nu)) + Vector3::from(damping(p, nu))).into()
 }
 
 /// Body-frame derivative of a current that is constant in NED: `nu_c' = \[r v_c, -r u_c, 0\]`.
@@ -193,19 +192,11 @@ pub fn nu_dot(
     tau: [f64; 3],
     d: [f64; 3],
 ) -> [f64; 3] {
-    let nu_r = [
-        nu[0] - nu_current_body[0],
-        nu[1] - nu_current_body[1],
-        nu[2] - nu_current_body[2],
-    ];
-    let cd = coriolis_damping(p, nu_r);
-    let ncd = current_body_rate(nu, nu_current_body);
-    let m = p.mass_diagonal();
-    let mut out = [0.0; 3];
-    for i in 0..3 {
-        out[i] = (tau[i] + d[i] - cd[i]) / m[i] + ncd[i];
-    }
-    out
+    let nu_r = Vector3::from(nu) - Vector3::from(nu_current_body);
+    let cd = Vector3::from(coriolis_damping(p, nu_r.into()));
+    let ncd = Vector3::from(current_body_rate(nu, nu_current_body));
+    let m = Vector3::from(p.mass_diagonal());
+    ((Vector3::from(tau) + Vector3::from(d) - cd).component_div(&m) + ncd).into()
 }
 
 /// `x'` for the state `x = \[north, east, psi, u, v, r\]`.
@@ -281,14 +272,6 @@ pub fn input_jacobian(p: &VesselParams) -> [[f64; 3]; 6] {
     b
 }
 
-fn axpy(x: &[f64; 6], h: f64, k: &[f64; 6]) -> [f64; 6] {
-    let mut o = *x;
-    for i in 0..6 {
-        o[i] += h * k[i];
-    }
-    o
-}
-
 /// One classical Runge-Kutta step of [`state_derivative`] with `tau`, `d` and the current held
 /// constant over the step. The heading is not wrapped, so it stays continuous along a horizon.
 ///
@@ -302,16 +285,14 @@ pub fn rk4_step(
     current_ned_mps: [f64; 2],
     dt_s: f64,
 ) -> [f64; 6] {
-    let f = |s: &[f64; 6]| state_derivative(p, s, tau, d, current_ned_mps);
+    let f =
+        |s: Vector6<f64>| Vector6::from(state_derivative(p, &s.into(), tau, d, current_ned_mps));
+    let x = Vector6::from(*x);
     let k1 = f(x);
-    let k2 = f(&axpy(x, 0.5 * dt_s, &k1));
-    let k3 = f(&axpy(x, 0.5 * dt_s, &k2));
-    let k4 = f(&axpy(x, dt_s, &k3));
-    let mut o = *x;
-    for i in 0..6 {
-        o[i] += dt_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    o
+    let k2 = f(x + k1 * (0.5 * dt_s));
+    let k3 = f(x + k2 * (0.5 * dt_s));
+    let k4 = f(x + k3 * dt_s);
+    (x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0)).into()
 }
 
 /// Clamps a commanded force to what the actuators can give: surge in

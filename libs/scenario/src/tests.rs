@@ -188,7 +188,10 @@ fn a_chart_format_this_build_cannot_read_is_refused_with_how_to_get_it() {
         assert!(s57.is_ok(), "{s57:?}");
     } else {
         let e = s57.unwrap_err().to_string();
-        assert!(e.contains("key `chart.path`") && e.contains("S-57 needs GDAL"), "{e}");
+        assert!(
+            e.contains("key `chart.path`") && e.contains("S-57 needs GDAL"),
+            "{e}"
+        );
         assert!(e.contains("apt-get install -y libgdal-dev"), "{e}");
     }
     let e = parse(&with(&unknown)).unwrap_err().to_string();

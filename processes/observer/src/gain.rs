@@ -17,15 +17,17 @@
 //! Telemetron, `M = diag(m, m, I_z)`, so `sigma = 1` and `T = diag(Gamma_1 m, Gamma_2 m, Gamma_3 I_z)`.
 //!
 //! ```
-//! use fairway_observer::gain::GainMatrix;
-//! let g = GainMatrix::new(&[[3980.0, 0.0, 0.0], [0.0, 3980.0, 0.0], [0.0, 0.0, 19703.0]], [0.2; 3])
-//!     .unwrap();
+//! use fairway_observer::gain::{GainMatrix, Mat3};
+//! let m = Mat3::from_diagonal(&[3980.0, 3980.0, 19703.0].into());
+//! let g = GainMatrix::new(&m, [0.2; 3]).unwrap();
 //! assert_eq!(g.sigma, 1.0);
-//! assert!((g.t[2][2] - 3940.6).abs() < 1e-9);
+//! assert!((g.t[(2, 2)] - 3940.6).abs() < 1e-9);
 //! ```
 
-/// A 3x3 matrix, row major.
-pub type Mat3 = [[f64; 3]; 3];
+use nalgebra::Matrix3;
+
+/// A 3x3 matrix (nalgebra's fixed-size type: no allocation, `Copy`).
+pub type Mat3 = Matrix3<f64>;
 
 /// The gain matrix could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -65,43 +67,6 @@ pub struct GainMatrix {
     pub m_inv: Mat3,
 }
 
-/// `M^-1` by the adjugate; `None` when singular or not finite.
-pub fn invert(m: &Mat3) -> Option<Mat3> {
-    let cof =
-        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
-    let adj = [
-        [cof(1, 2, 1, 2), -cof(0, 2, 1, 2), cof(0, 1, 1, 2)],
-        [-cof(1, 2, 0, 2), cof(0, 2, 0, 2), -cof(0, 1, 0, 2)],
-        [cof(1, 2, 0, 1), -cof(0, 2, 0, 1), cof(0, 1, 0, 1)],
-    ];
-    let det = m[0][0] * adj[0][0] + m[0][1] * adj[1][0] + m[0][2] * adj[2][0];
-    if !det.is_finite() || det == 0.0 {
-        return None;
-    }
-    Some(adj.map(|row| row.map(|x| x / det)))
-}
-
-/// `a b`.
-pub fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut o = [[0.0; 3]; 3];
-    for (i, row) in o.iter_mut().enumerate() {
-        for (j, x) in row.iter_mut().enumerate() {
-            *x = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    o
-}
-
-/// `a v`.
-pub fn mat_vec(a: &Mat3, v: [f64; 3]) -> [f64; 3] {
-    a.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2])
-}
-
-/// `diag(d)`.
-pub fn diag(d: [f64; 3]) -> Mat3 {
-    [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]]
-}
-
 impl GainMatrix {
     /// `T` and `sigma` of the mass matrix `mass` for the gains `[Gamma_1, Gamma_2, Gamma_3]` \[1/s\].
     ///
@@ -110,31 +75,34 @@ impl GainMatrix {
     /// above 1e-12), or gives `sigma <= 0`.
     #[allow(non_snake_case)]
     pub fn new(mass: &Mat3, gains_per_s: [f64; 3]) -> Result<Self, GainMatrixError> {
-        let det = mass[0][0] * (mass[1][1] * mass[2][2] - mass[1][2] * mass[2][1])
-            - mass[0][1] * (mass[1][0] * mass[2][2] - mass[1][2] * mass[2][0])
-            + mass[0][2] * (mass[1][0] * mass[2][1] - mass[1][1] * mass[2][0]);
-        let K = invert(mass).ok_or(GainMatrixError::Singular { det })?;
-        let scale = K.iter().flatten().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let K = mass
+            .try_inverse()
+            .filter(|k| k.iter().all(|x| x.is_finite()))
+            .ok_or(GainMatrixError::Singular {
+                det: mass.determinant(),
+            })?;
+        let scale = K.amax();
         for (row, col) in [(0, 1), (0, 2), (1, 0), (2, 0)] {
-            if K[row][col].abs() > 1e-12 * scale {
+            if K[(row, col)].abs() > 1e-12 * scale {
                 return Err(GainMatrixError::SurgeCoupled {
                     row: row + 1,
                     col: col + 1,
-                    value: K[row][col],
+                    value: K[(row, col)],
                 });
             }
         }
-        let (k11, k22, k23, k32, k33) = (K[0][0], K[1][1], K[1][2], K[2][1], K[2][2]);
+        let (k11, k22, k23, k32, k33) = (K[(0, 0)], K[(1, 1)], K[(1, 2)], K[(2, 1)], K[(2, 2)]);
         let sigma = 1.0 - k23 * k32 / (k22 * k33);
         if sigma.is_nan() || sigma <= 0.0 {
             return Err(GainMatrixError::NonPositiveSigma { sigma });
         }
         let [g1, g2, g3] = gains_per_s;
-        let T = [
-            [g1 * sigma / k11, 0.0, 0.0],
-            [0.0, g2 / k22, -g2 * k23 / (k22 * k33)],
-            [0.0, -g3 * k32 / (k22 * k33), g3 / k33],
-        ];
+        #[rustfmt::skip]
+        let T = Mat3::new(
+            g1 * sigma / k11, 0.0,                       0.0,
+            0.0,              g2 / k22,                  -g2 * k23 / (k22 * k33),
+            0.0,              -g3 * k32 / (k22 * k33),   g3 / k33,
+        );
         Ok(Self {
             t: T,
             sigma,
@@ -149,9 +117,12 @@ mod tests {
 
     fn close(a: &Mat3, b: &Mat3, tol: f64) -> bool {
         a.iter()
-            .flatten()
-            .zip(b.iter().flatten())
+            .zip(b.iter())
             .all(|(x, y)| (x - y).abs() <= tol * (1.0 + y.abs()))
+    }
+
+    fn diag(d: [f64; 3]) -> Mat3 {
+        Mat3::from_diagonal(&d.into())
     }
 
     #[test]
@@ -171,35 +142,37 @@ mod tests {
     #[test]
     fn coupled_sway_yaw_gives_error_dynamics_gamma_sigma() {
         // Added mass with sway-yaw coupling (a typical hull: Y_r' = N_v' != 0).
-        let m = [
-            [4300.0, 0.0, 0.0],
-            [0.0, 5200.0, 900.0],
-            [0.0, 900.0, 24000.0],
-        ];
+        #[rustfmt::skip]
+        let m = Mat3::new(
+            4300.0, 0.0, 0.0,
+            0.0, 5200.0, 900.0,
+            0.0, 900.0, 24000.0,
+        );
         let gains = [0.5, 1.0, 2.0];
         let g = GainMatrix::new(&m, gains).unwrap();
         assert!(g.sigma > 0.0 && g.sigma < 1.0, "{}", g.sigma);
-        let k = invert(&m).unwrap();
-        let expected_sigma = 1.0 - k[1][2] * k[2][1] / (k[1][1] * k[2][2]);
+        let k = m.try_inverse().unwrap();
+        let expected_sigma = 1.0 - k[(1, 2)] * k[(2, 1)] / (k[(1, 1)] * k[(2, 2)]);
         assert!((g.sigma - expected_sigma).abs() < 1e-15);
         // T M^-1 = diag(Gamma sigma): the decoupled error dynamics of the paper.
-        let tk = mat_mul(&g.t, &g.m_inv);
+        let tk = g.t * g.m_inv;
         assert!(
             close(&tk, &diag(gains.map(|x| x * g.sigma)), 1e-12),
             "{tk:?}"
         );
         // And T = diag(Gamma) sigma M.
-        let expected = mat_mul(&diag(gains.map(|x| x * g.sigma)), &m);
+        let expected = diag(gains.map(|x| x * g.sigma)) * m;
         assert!(close(&g.t, &expected, 1e-12));
     }
 
     #[test]
     fn surge_coupling_and_singular_mass_are_refused() {
-        let m = [
-            [4000.0, 100.0, 0.0],
-            [100.0, 4000.0, 0.0],
-            [0.0, 0.0, 20000.0],
-        ];
+        #[rustfmt::skip]
+        let m = Mat3::new(
+            4000.0, 100.0, 0.0,
+            100.0, 4000.0, 0.0,
+            0.0, 0.0, 20000.0,
+        );
         assert!(matches!(
             GainMatrix::new(&m, [1.0; 3]),
             Err(GainMatrixError::SurgeCoupled { row: 1, col: 2, .. })
@@ -212,16 +185,5 @@ mod tests {
             GainMatrix::new(&diag([1.0, f64::NAN, 1.0]), [1.0; 3]),
             Err(GainMatrixError::Singular { .. })
         ));
-    }
-
-    #[test]
-    fn inverse_round_trips() {
-        let m = [[2.0, 1.0, 0.5], [0.3, 4.0, 1.0], [0.1, 0.2, 3.0]];
-        let i = invert(&m).unwrap();
-        assert!(close(&mat_mul(&m, &i), &diag([1.0; 3]), 1e-14));
-        assert_eq!(
-            mat_vec(&diag([1.0, 2.0, 3.0]), [1.0, 1.0, 1.0]),
-            [1.0, 2.0, 3.0]
-        );
     }
 }

@@ -72,7 +72,7 @@ mod tests {
         assert_eq!(o.period_ns(), 500_000_000);
         assert!((o.model().mass_kg - 3980.0 * 1.05).abs() < 1e-9);
         // T = Gamma m of the observer's (wrong) model.
-        assert!((o.gain().t[0][0] - 0.2 * 4179.0).abs() < 1e-9);
+        assert!((o.gain().t[(0, 0)] - 0.2 * 4179.0).abs() < 1e-9);
     }
 
     #[test]

@@ -57,12 +57,13 @@
 //! assert!((est.tau_hat[1] - d[1]).abs() < 1.0);
 //! ```
 
-use crate::gain::{diag, mat_vec, GainMatrix, GainMatrixError, Mat3};
+use crate::gain::{GainMatrix, GainMatrixError, Mat3};
 use fairway_model::dynamics::coriolis_damping;
 use fairway_model::params::VesselParams;
 use fairway_model::InvalidParam;
 use fairway_scenario::observer::ObserverConfig;
 use fairway_types::{BodyForce, DisturbanceEstimate};
+use nalgebra::Vector3;
 
 /// Times within this of an update's due time count as due (plant ticks are rounded to ns).
 const DUE_TOLERANCE_NS: u64 = 1_000;
@@ -217,12 +218,10 @@ pub struct ObserverStats {
 struct Anchor {
     /// Time of the last update or anchor \[ns\].
     t_ns: u64,
-    /// `nu` there.
-    nu: [f64; 3],
     /// `n(nu)` there.
-    n: [f64; 3],
+    n: Vector3<f64>,
     /// Force impulse since then \[N s, N s, N m s\].
-    impulse: [f64; 3],
+    impulse: Vector3<f64>,
     /// False once a force of the interval was unusable.
     impulse_valid: bool,
 }
@@ -341,7 +340,7 @@ impl DisturbanceObserverBuilder {
         if !(settle_s.is_finite() && settle_s >= 0.0) {
             return Err(ObserverBuildError::InvalidSettleTime { value: settle_s });
         }
-        let mass: Mat3 = diag(self.model.mass_diagonal());
+        let mass = Mat3::from_diagonal(&self.model.mass_diagonal().into());
         let gain = GainMatrix::new(&mass, self.gains_per_s)?;
         let mut rates = [0.0; 3];
         for (axis, &g) in self.gains_per_s.iter().enumerate() {
@@ -366,8 +365,8 @@ impl DisturbanceObserverBuilder {
             period_ns,
             max_abs: self.max_abs,
             settle_ns: (settle_s * 1e9).round() as u64,
-            zeta: [0.0; 3],
-            tau_hat: [0.0; 3],
+            zeta: Vector3::zeros(),
+            tau_hat: Vector3::zeros(),
             anchor: None,
             next_due_ns: 0,
             settled_at_ns: None,
@@ -392,8 +391,8 @@ pub struct DisturbanceObserver {
     period_ns: u64,
     max_abs: [f64; 3],
     settle_ns: u64,
-    zeta: [f64; 3],
-    tau_hat: [f64; 3],
+    zeta: Vector3<f64>,
+    tau_hat: Vector3<f64>,
     anchor: Option<Anchor>,
     next_due_ns: u64,
     /// When the estimate counts as settled (set at every (re)anchor after a fault or start).
@@ -406,8 +405,8 @@ pub struct DisturbanceObserver {
     stats: ObserverStats,
 }
 
-fn finite3(v: &[f64; 3]) -> bool {
-    v.iter().all(|x| x.is_finite())
+fn finite3<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
 }
 
 impl DisturbanceObserver {
@@ -453,7 +452,7 @@ impl DisturbanceObserver {
             .last_good_ns
             .is_some_and(|g| t_ns.saturating_sub(g) <= self.settle_ns.max(2 * self.period_ns));
         Estimate {
-            tau_hat: self.tau_hat,
+            tau_hat: self.tau_hat.into(),
             healthy: self.anchor.is_some() && settled && fresh,
             resets: self.stats.resets,
         }
@@ -469,13 +468,11 @@ impl DisturbanceObserver {
 
     /// Starts the integration at `(t_ns, nu)` with the present estimate: `zeta = tau_hat - T nu`.
     fn anchor_at(&mut self, t_ns: u64, nu: [f64; 3]) {
-        let t_nu = mat_vec(&self.gain.t, nu);
-        self.zeta = [0, 1, 2].map(|i| self.tau_hat[i] - t_nu[i]);
+        self.zeta = self.tau_hat - self.gain.t * Vector3::from(nu);
         self.anchor = Some(Anchor {
             t_ns,
-            nu,
-            n: coriolis_damping(&self.model, nu),
-            impulse: [0.0; 3],
+            n: coriolis_damping(&self.model, nu).into(),
+            impulse: Vector3::zeros(),
             impulse_valid: true,
         });
         self.next_due_ns = t_ns + self.period_ns;
@@ -483,8 +480,8 @@ impl DisturbanceObserver {
 
     fn reset(&mut self, t_ns: u64, cause: ResetCause) -> StepOutcome {
         self.stats.resets = self.stats.resets.saturating_add(1);
-        self.tau_hat = [0.0; 3];
-        self.zeta = [0.0; 3];
+        self.tau_hat = Vector3::zeros();
+        self.zeta = Vector3::zeros();
         // The offending sample is not trusted as an anchor: the next good one is.
         self.anchor = None;
         self.settled_at_ns = None;
@@ -495,8 +492,8 @@ impl DisturbanceObserver {
     /// Forgets the integration (keeps the counters and the recovering flag): the next
     /// good sample anchors anew with `tau_hat = 0` and the settle time starts again.
     pub fn restart(&mut self) {
-        self.tau_hat = [0.0; 3];
-        self.zeta = [0.0; 3];
+        self.tau_hat = Vector3::zeros();
+        self.zeta = Vector3::zeros();
         self.anchor = None;
         self.settled_at_ns = None;
         self.last_input_ns = None;
@@ -527,9 +524,7 @@ impl DisturbanceObserver {
         if let (Some(a), Some(last)) = (self.anchor.as_mut(), self.last_input_ns) {
             let dt_s = (t_ns - last) as f64 * 1e-9;
             if tau_ok {
-                for (imp, f) in a.impulse.iter_mut().zip(tau_applied) {
-                    *imp += f * dt_s;
-                }
+                a.impulse += Vector3::from(tau_applied) * dt_s;
             } else {
                 a.impulse_valid = false;
             }
@@ -580,17 +575,14 @@ impl DisturbanceObserver {
     #[allow(non_snake_case)]
     fn step(&mut self, t_ns: u64, h_s: f64, nu: [f64; 3], a: &Anchor) -> StepOutcome {
         let T = &self.gain.t;
-        let n_now = coriolis_damping(&self.model, nu);
-        let n_mean: [f64; 3] = match self.discretisation {
+        let n_now = Vector3::from(coriolis_damping(&self.model, nu));
+        let n_mean = match self.discretisation {
             Discretisation::ExplicitEuler => a.n,
-            Discretisation::Trapezoidal => [0, 1, 2].map(|i| 0.5 * (a.n[i] + n_now[i])),
+            Discretisation::Trapezoidal => (a.n + n_now) * 0.5,
         };
-        let rhs = [0, 1, 2].map(|i| a.impulse[i] / h_s - n_mean[i] + self.tau_hat[i]);
-        let nu_dot_hat = mat_vec(&self.gain.m_inv, rhs);
-        let dzeta = mat_vec(T, nu_dot_hat);
-        let zeta = [0, 1, 2].map(|i| self.zeta[i] - h_s * dzeta[i]);
-        let t_nu = mat_vec(T, nu);
-        let tau_hat = [0, 1, 2].map(|i| zeta[i] + t_nu[i]);
+        let nu_dot_hat = self.gain.m_inv * (a.impulse / h_s - n_mean + self.tau_hat);
+        let zeta = self.zeta - T * nu_dot_hat * h_s;
+        let tau_hat = zeta + T * Vector3::from(nu);
         if !finite3(&tau_hat) || !finite3(&zeta) {
             return self.reset(t_ns, ResetCause::NonFinite);
         }
@@ -601,9 +593,8 @@ impl DisturbanceObserver {
         self.tau_hat = tau_hat;
         self.anchor = Some(Anchor {
             t_ns,
-            nu,
             n: n_now,
-            impulse: [0.0; 3],
+            impulse: Vector3::zeros(),
             impulse_valid: true,
         });
         while self.next_due_ns <= t_ns + DUE_TOLERANCE_NS {
@@ -674,7 +665,7 @@ mod tests {
             .unwrap();
         assert_eq!(o.period_ns(), 500_000_000);
         assert_eq!(o.settle_ns(), 25_000_000_000);
-        assert!((o.gain().t[1][1] - 0.3 * 3980.0).abs() < 1e-9);
+        assert!((o.gain().t[(1, 1)] - 0.3 * 3980.0).abs() < 1e-9);
     }
 
     #[test]

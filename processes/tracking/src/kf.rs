@@ -12,10 +12,11 @@
 //! position and velocity errors are independent, so updating the two blocks one after the other
 //! is exactly the joint update with a block-diagonal R, and every update is a 2x2 inversion.
 //!
-//! Plain `[f64; 4]` arrays: the matrices are 4x4, and a linear-algebra crate would add more to
-//! the build than it saves here. Index loops are the clearest way to write the products.
+//! nalgebra's fixed-size types (no allocation, `Copy`); the wire's `Track` stays plain arrays.
+//! The products keep the order of summation of the hand-written ones they replaced, so the
+//! results are bit for bit the same.
 
-#![allow(clippy::needless_range_loop)]
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 
 /// A 2x2 symmetric matrix `[[a, b], [b, c]]` as `[a, b, c]`.
 pub type Sym2 = [f64; 3];
@@ -30,10 +31,11 @@ pub enum Block {
 }
 
 impl Block {
-    fn indices(self) -> [usize; 2] {
+    /// Index of the block's first state.
+    fn start(self) -> usize {
         match self {
-            Block::Position => [0, 1],
-            Block::Velocity => [2, 3],
+            Block::Position => 0,
+            Block::Velocity => 2,
         }
     }
 }
@@ -42,9 +44,13 @@ impl Block {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CvFilter {
     /// `[N, E, V_N, V_E]` \[m, m, m/s, m/s\].
-    pub x: [f64; 4],
-    /// Covariance, row-major.
-    pub p: [[f64; 4]; 4],
+    pub x: Vector4<f64>,
+    /// Covariance.
+    pub p: Matrix4<f64>,
+}
+
+fn sym2(s: Sym2) -> Matrix2<f64> {
+    Matrix2::new(s[0], s[1], s[1], s[2])
 }
 
 /// The inverse of a symmetric 2x2 matrix, or `None` when it is singular or not finite.
@@ -59,11 +65,10 @@ pub fn inverse2(s: Sym2) -> Option<Sym2> {
 impl CvFilter {
     /// A filter at `x` with a diagonal covariance `p_diag`.
     pub fn new(x: [f64; 4], p_diag: [f64; 4]) -> Self {
-        let mut p = [[0.0; 4]; 4];
-        for (i, row) in p.iter_mut().enumerate() {
-            row[i] = p_diag[i];
+        Self {
+            x: x.into(),
+            p: Matrix4::from_diagonal(&p_diag.into()),
         }
-        Self { x, p }
     }
 
     /// Predicts `dt_s` ahead with process noise intensity `q` (no-op for `dt_s <= 0`).
@@ -80,44 +85,34 @@ impl CvFilter {
             return *self;
         }
         let dt = dt_s;
-        let x = [
-            self.x[0] + dt * self.x[2],
-            self.x[1] + dt * self.x[3],
-            self.x[2],
-            self.x[3],
-        ];
-        // F P F^T: rows/columns 0, 1 gain dt times rows/columns 2, 3.
-        let mut fp = self.p;
-        for j in 0..4 {
-            fp[0][j] += dt * self.p[2][j];
-            fp[1][j] += dt * self.p[3][j];
-        }
-        let mut p = fp;
-        for row in p.iter_mut() {
-            row[0] += dt * row[2];
-            row[1] += dt * row[3];
-        }
+        #[rustfmt::skip]
+        let f = Matrix4::new(
+            1.0, 0.0, dt, 0.0,
+            0.0, 1.0, 0.0, dt,
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+        );
         let (q11, q12, q22) = (q * dt * dt * dt / 3.0, q * dt * dt / 2.0, q * dt);
-        for i in 0..2 {
-            p[i][i] += q11;
-            p[i][i + 2] += q12;
-            p[i + 2][i] += q12;
-            p[i + 2][i + 2] += q22;
+        #[rustfmt::skip]
+        let q = Matrix4::new(
+            q11, 0.0, q12, 0.0,
+            0.0, q11, 0.0, q12,
+            q12, 0.0, q22, 0.0,
+            0.0, q12, 0.0, q22,
+        );
+        Self {
+            x: f * self.x,
+            p: f * self.p * f.transpose() + q,
         }
-        Self { x, p }
     }
 
     /// Innovation `z - H x` and its covariance `S = H P H^T + R` for a measurement of `block`.
     pub fn innovation(&self, block: Block, z: [f64; 2], r: Sym2) -> ([f64; 2], Sym2) {
-        let [i, j] = block.indices();
-        (
-            [z[0] - self.x[i], z[1] - self.x[j]],
-            [
-                self.p[i][i] + r[0],
-                0.5 * (self.p[i][j] + self.p[j][i]) + r[1],
-                self.p[j][j] + r[2],
-            ],
-        )
+        let i = block.start();
+        let v = Vector2::from(z) - self.x.fixed_rows::<2>(i);
+        let hph = self.p.fixed_view::<2, 2>(i, i);
+        let s = (hph + hph.transpose()) * 0.5 + sym2(r);
+        (v.into(), [s[(0, 0)], s[(0, 1)], s[(1, 1)]])
     }
 
     /// Squared Mahalanobis distance of `z` (a measurement of `block` with covariance `r`) from
@@ -125,7 +120,10 @@ impl CvFilter {
     pub fn mahalanobis2(&self, block: Block, z: [f64; 2], r: Sym2) -> f64 {
         let (v, s) = self.innovation(block, z, r);
         match inverse2(s) {
-            Some(si) => v[0] * (si[0] * v[0] + si[1] * v[1]) + v[1] * (si[1] * v[0] + si[2] * v[1]),
+            Some(si) => {
+                let v = Vector2::from(v);
+                v.dot(&(sym2(si) * v))
+            }
             None => f64::INFINITY,
         }
     }
@@ -134,51 +132,22 @@ impl CvFilter {
     /// (and changes nothing) when the innovation covariance is singular or the result would not
     /// be finite.
     pub fn update(&mut self, block: Block, z: [f64; 2], r: Sym2) -> bool {
-        let [bi, bj] = block.indices();
+        let i = block.start();
         let (v, s) = self.innovation(block, z, r);
         let Some(si) = inverse2(s) else {
             return false;
         };
-        // K = P H^T S^-1 (4x2), with P H^T the columns bi, bj of P.
-        let mut k = [[0.0; 2]; 4];
-        for (row, p) in k.iter_mut().zip(&self.p) {
-            let (a, b) = (p[bi], p[bj]);
-            *row = [a * si[0] + b * si[1], a * si[1] + b * si[2]];
-        }
-        let mut x = self.x;
-        for (xi, ki) in x.iter_mut().zip(&k) {
-            *xi += ki[0] * v[0] + ki[1] * v[1];
-        }
+        // K = P H^T S^-1 (4x2), with P H^T the block's columns of P.
+        let k = self.p.fixed_columns::<2>(i) * sym2(si);
+        let x = self.x + k * Vector2::from(v);
         // Joseph form (I - K H) P (I - K H)^T + K R K^T: stays symmetric positive definite.
-        let mut a = [[0.0; 4]; 4];
-        for (i, row) in a.iter_mut().enumerate() {
-            row[i] = 1.0;
-            row[bi] -= k[i][0];
-            row[bj] -= k[i][1];
-        }
-        let mut ap = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in 0..4 {
-                ap[i][j] = (0..4).map(|m| a[i][m] * self.p[m][j]).sum();
-            }
-        }
-        let mut p = [[0.0; 4]; 4];
-        for i in 0..4 {
-            for j in 0..4 {
-                let apat: f64 = (0..4).map(|m| ap[i][m] * a[j][m]).sum();
-                let krk = k[i][0] * (r[0] * k[j][0] + r[1] * k[j][1])
-                    + k[i][1] * (r[1] * k[j][0] + r[2] * k[j][1]);
-                p[i][j] = apat + krk;
-            }
-        }
-        for i in 0..4 {
-            for j in 0..i {
-                let m = 0.5 * (p[i][j] + p[j][i]);
-                p[i][j] = m;
-                p[j][i] = m;
-            }
-        }
-        if !(x.iter().all(|v| v.is_finite()) && p.iter().flatten().all(|v| v.is_finite())) {
+        let mut a = Matrix4::identity();
+        let mut a_block = a.fixed_columns_mut::<2>(i);
+        a_block -= k;
+        let r = sym2(r);
+        let p = a * self.p * a.transpose() + k * (r * k.transpose());
+        let p = (p + p.transpose()) * 0.5;
+        if !(x.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
             return false;
         }
         self.x = x;
@@ -195,13 +164,13 @@ mod tests {
     fn prediction_moves_the_state_and_adds_the_documented_q() {
         let f = CvFilter::new([0.0, 0.0, 2.0, -1.0], [49.0, 49.0, 0.5, 0.5]);
         let g = f.predicted(2.0, 0.3);
-        assert_eq!(g.x, [4.0, -2.0, 2.0, -1.0]);
+        assert_eq!(g.x, Vector4::new(4.0, -2.0, 2.0, -1.0));
         // P_nn = 49 + dt^2 * 0.5 + q dt^3 / 3
-        assert!((g.p[0][0] - (49.0 + 4.0 * 0.5 + 0.3 * 8.0 / 3.0)).abs() < 1e-12);
+        assert!((g.p[(0, 0)] - (49.0 + 4.0 * 0.5 + 0.3 * 8.0 / 3.0)).abs() < 1e-12);
         // P_n,vn = dt * 0.5 + q dt^2 / 2
-        assert!((g.p[0][2] - (2.0 * 0.5 + 0.3 * 2.0)).abs() < 1e-12);
-        assert!((g.p[2][2] - (0.5 + 0.3 * 2.0)).abs() < 1e-12);
-        assert_eq!(g.p[0][1], 0.0);
+        assert!((g.p[(0, 2)] - (2.0 * 0.5 + 0.3 * 2.0)).abs() < 1e-12);
+        assert!((g.p[(2, 2)] - (0.5 + 0.3 * 2.0)).abs() < 1e-12);
+        assert_eq!(g.p[(0, 1)], 0.0);
         assert_eq!(f.predicted(0.0, 0.3), f);
     }
 
@@ -213,7 +182,7 @@ mod tests {
         let k = 49.0 / 79.0;
         assert!((f.x[0] - 10.0 * k).abs() < 1e-12);
         assert!((f.x[1] + 5.0 * k).abs() < 1e-12);
-        assert!((f.p[0][0] - 49.0 * 30.0 / 79.0).abs() < 1e-9);
+        assert!((f.p[(0, 0)] - 49.0 * 30.0 / 79.0).abs() < 1e-9);
         assert_eq!(f.x[2], 0.0, "no correlation yet: the velocity is untouched");
     }
 
@@ -236,7 +205,7 @@ mod tests {
             f.x
         );
         // Steady state of q = 0.2 against R = 30 at 1 Hz: about 0.9 (m/s)^2.
-        assert!(f.p[2][2] < 1.0, "{:?}", f.p);
+        assert!(f.p[(2, 2)] < 1.0, "{:?}", f.p);
         let d2 = f.mahalanobis2(Block::Position, [f.x[0] + 100.0, f.x[1]], [30.0, 0.0, 30.0]);
         assert!(d2 > 100.0, "a far plot is far: {d2}");
     }

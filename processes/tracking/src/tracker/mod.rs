@@ -469,7 +469,11 @@ impl Tracker {
                 let fb = b
                     .filter
                     .predicted(t_ns.saturating_sub(b.t_ns) as f64 * 1e-9, p.q);
-                let r = [fb.p[0][0], 0.5 * (fb.p[0][1] + fb.p[1][0]), fb.p[1][1]];
+                let r = [
+                    fb.p[(0, 0)],
+                    0.5 * (fb.p[(0, 1)] + fb.p[(1, 0)]),
+                    fb.p[(1, 1)],
+                ];
                 let d2 = fa.mahalanobis2(Block::Position, [fb.x[0], fb.x[1]], r);
                 if d2 > p.gate_chi2 {
                     continue;
@@ -525,9 +529,9 @@ impl Tracker {
                 east_m: f.x[1],
                 vel_north_mps: f.x[2],
                 vel_east_mps: f.x[3],
-                cov_position_m2: [p[0][0], p[0][1], p[1][1]],
-                cov_velocity_m2ps2: [p[2][2], p[2][3], p[3][3]],
-                cov_cross_m2ps: [p[0][2], p[0][3], p[1][2], p[1][3]],
+                cov_position_m2: [p[(0, 0)], p[(0, 1)], p[(1, 1)]],
+                cov_velocity_m2ps2: [p[(2, 2)], p[(2, 3)], p[(3, 3)]],
+                cov_cross_m2ps: [p[(0, 2)], p[(0, 3)], p[(1, 2)], p[(1, 3)]],
                 age_s: t_ns.saturating_sub(tr.created_ns) as f64 * 1e-9,
                 since_update_s: since,
                 length_m: tr.length_m,
