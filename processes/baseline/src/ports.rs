@@ -49,7 +49,7 @@ impl BaselinePorts {
 
     /// Steps the controller on the newest state if a step is due. `tick` is the lockstep tick
     /// being handled (peer samples are then read from earlier ticks only, for determinism).
-    fn control(
+    fn cycle(
         &mut self,
         ctl: &mut Baseline,
         health: &mut HealthReporter,
@@ -105,5 +105,5 @@ pub fn run(
         scenario.clock.time_scale,
     );
     PeriodicDriver::new(&ports.bus, pace)?
-        .run(stop, |tick, health| ports.control(&mut ctl, health, tick))
+        .run(stop, |tick, health| ports.cycle(&mut ctl, health, tick))
 }

@@ -236,7 +236,7 @@ impl GuidancePorts {
         })
     }
 
-    fn step(
+    fn cycle(
         &mut self,
         node: &mut GuidanceNode,
         health: &mut HealthReporter,
@@ -280,7 +280,7 @@ pub fn run(
         scenario.clock.time_scale,
     );
     PeriodicDriver::new(&ports.bus, pace)?.run(stop, |tick, health| {
-        Ok(ports.step(&mut node, health, tick)?.map(|h| h.sim_time_ns))
+        Ok(ports.cycle(&mut node, health, tick)?.map(|h| h.sim_time_ns))
     })
 }
 

@@ -148,7 +148,7 @@ impl ObserverPorts {
     ///
     /// # Errors
     /// [`BusError`].
-    pub fn pump(
+    pub fn cycle(
         &mut self,
         observer: &mut DisturbanceObserver,
         health: &mut HealthReporter,
@@ -210,7 +210,7 @@ pub fn run(
             // On the final tick participants acknowledge without publishing: nobody consumes
             // it, and the recorder closes its log as soon as it has handled the tick.
             if tick.flags & TICK_FLAG_FINAL == 0 {
-                ports.pump(&mut observer, &mut health)?;
+                ports.cycle(&mut observer, &mut health)?;
             }
             lockstep.done(&tick)?;
             health.cycle(tick.sim_time_ns, cycle.elapsed());
@@ -225,7 +225,7 @@ pub fn run(
             // Read the clock before the state: the plant sends the final tick after its state.
             let last = matches!(clock.latest()?, Some((_, t)) if t.flags & TICK_FLAG_FINAL != 0);
             let cycle = Instant::now();
-            match ports.pump(&mut observer, &mut health)? {
+            match ports.cycle(&mut observer, &mut health)? {
                 Some(t) => health.cycle(t, cycle.elapsed()),
                 None => health.publish_if_due(),
             }

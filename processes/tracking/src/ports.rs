@@ -49,7 +49,7 @@ impl TrackingPorts {
         })
     }
 
-    fn step(
+    fn cycle(
         &mut self,
         node: &mut TrackingNode,
         health: &mut HealthReporter,
@@ -95,6 +95,6 @@ pub fn run(
         scenario.clock.time_scale,
     );
     PeriodicDriver::new(&ports.bus, pace)?.run(stop, |_, health| {
-        Ok(ports.step(&mut node, health)?.map(|h| h.sim_time_ns))
+        Ok(ports.cycle(&mut node, health)?.map(|h| h.sim_time_ns))
     })
 }
