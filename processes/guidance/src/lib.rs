@@ -41,7 +41,7 @@
 //!   action is held while it still passes at `min_cpa_m`, and kept until resuming the path
 //!   passes the target at the clearance or opens the range. The paper's field, tilted by
 //!   gamma and blended with a LOS heading that points back across the path, ran the boat
-//!   beside the target: 64 m in `crossing-stand-on`, 56 m in `being-overtaken`.
+//!   beside the target (DECISIONS.md, "Guidance: the stand-on action").
 //! - Sliding along hazards ([`GuidanceParams::slide_along_hazards`]): near a hazard the path
 //!   leads into, the heading blends towards alpha tilted by gamma to one side instead of
 //!   straight away from it, and that side is latched until the path leads away again

@@ -64,7 +64,7 @@
 //!   So the turn is limited by `r_max`, not by the weights (the closed-loop test sees it).
 //! - **R** (the paper's 6x6 `diag(0, 0, 0, 0, 0, 1e-4)` is a typo for the 2 inputs): `1e-4` on
 //!   `tau_r` as the paper; on `tau_u` `1e-7 /N^2` rather than 0, so the QP is strictly convex in
-//!   every input. Holding 7 m/s costs 4.9 per step and biases the steady speed by 1.4 mm/s.
+//!   every input (its cost: DECISIONS.md, "NMPC: R on the surge force").
 //! - **Units.** The QP works in kN and kN m (states in rad, m/s, rad/s); with newtons clarabel
 //!   takes more iterations.
 //! - **Heading.** The measured heading is wrapped to \[-pi, pi); the heading reference becomes
@@ -75,31 +75,26 @@
 //!   (noise, model error) must not make the problem infeasible. Sway and position are
 //!   unbounded. As in the paper there is no terminal cost, so `tau_{N-1}` only pays `R`.
 //! - **Unreachable yaw-rate bounds are relaxed** (a departure from the paper's hard bound,
-//!   `[nmpc] relax_unreachable_yaw_rate`, default on). Under scenario 5's waves the
-//!   plant's yaw moment reaches 3000 N m, more than the rudder's 2580 N m, and the boat turned
-//!   faster than `r_max` = 15 deg/s (up to 47 deg/s while the fallback spun it round). From
-//!   such a state no input reaches `|r_1| <= r_max` within one interval (the rudder slows the
-//!   boat by about 2 deg/s per interval), so the hard QP is primal infeasible: all 19 failures
-//!   of the scenario-5 run were exactly those samples (a replay of the run's 720 recorded
-//!   instances gives the same 19 with hard bounds, none with the relaxation). The yaw rate's
+//!   `[nmpc] relax_unreachable_yaw_rate`, default on). Waves can turn the boat faster than
+//!   `r_max` = 15 deg/s, more than the rudder can take back within one interval; from such a
+//!   state no input reaches `|r_1| <= r_max`, and the hard QP is primal infeasible (why and
+//!   what it cost: DECISIONS.md, "NMPC: relaxing unreachable yaw-rate bounds"). The yaw rate's
 //!   linearised dynamics are scalar, so the QP computes, stage by stage, the interval of yaw
 //!   rates its inputs can reach, and moves a bound only where that interval misses it, to its
 //!   nearest end (plus 1e-3 rad/s, [`qp::YawRateReach`]). Where the paper's QP is feasible it
 //!   is unchanged (tested); otherwise the solution counter-steers fully until the yaw rate is
-//!   back inside. Unlike an L1 slack penalty (tried: same closed loop, but 2N more variables and
-//!   rows put 2-3 interior-point iterations on every solve), it costs nothing. The surge bounds
-//!   stay hard: from 10 m/s the reverse thrust and the drag brake by 5 m/s^2, so only a
-//!   disturbance beyond 20 kN could make them unreachable (then the fallback takes over).
+//!   back inside. It adds no variables or rows. The surge bounds stay hard: from 10 m/s the
+//!   reverse thrust and the drag brake by 5 m/s^2, so only a disturbance beyond 20 kN could
+//!   make them unreachable (then the fallback takes over).
 //! - **Guidance's heading is a course** (`[nmpc] course_reference`, default on): the
 //!   OCP's heading reference is `psi_des - beta`, with `beta = atan2(v_ss, u_des)` the crab
 //!   angle of the model's steady drift under `d` ([`ocp::crab_angle_rad`]; `v_ss` balances the
 //!   sway damping against `d_Y`, 0 for d = 0; clamped to 30 deg, off below 0.5 m/s). LOS is a
 //!   course law: holding the LOS angle as a heading leaves `Delta tan(beta)` of cross-track error
-//!   under a side current (scenario 5's disturbances: 1.24 m/s of drift, a 10 deg crab angle,
-//!   12 m of offset for the observer-NMPC and the PID alike, 16 m for the NMPC with d = 0).
-//!   With the correction the observer-NMPC holds the path (0.4 m mean); without the estimate
-//!   nothing changes (d = 0 gives beta = 0), which is the comparison of the paper's section on
-//!   disturbance correction. The command's `heading_ref_rad` is the corrected reference.
+//!   under a side current (the offsets measured: DECISIONS.md, "NMPC: guidance's heading is a
+//!   course"). Without the estimate nothing changes (d = 0 gives beta = 0), which is the
+//!   comparison of the paper's section on disturbance correction. The command's
+//!   `heading_ref_rad` is the corrected reference.
 //! - **The yaw-rate reference is 0**: the paper's `x~` penalises `r` itself. The command's
 //!   `yaw_rate_ref_radps` is therefore 0; `heading_ref_rad` and `surge_ref_mps` are the
 //!   references of the OCP.
@@ -112,12 +107,11 @@
 //!
 //! One QP per sample, in deviations from a linearisation point: the previous plan's inputs
 //! shifted by one interval (the last one repeated), **rolled out from the measured state**
-//! through `F`. Every defect is then zero at the linearisation point. Shifting the QP's own
-//! predicted states instead failed at N = 20 in the bench's 90 deg turn: the QP's linear
-//! prediction of the sway in a hard turn reached -7.7 m/s, the next linearisation point started
-//! there, and RK4 at 0.5 s is unstable for the sway damping beyond |v| of about 5.5 m/s. A
-//! rollout is always a trajectory the model can reach, costs nothing extra (the intervals are
-//! evaluated for the Jacobians anyway), and the multiple-shooting QP is unchanged.
+//! through `F`. Every defect is then zero at the linearisation point. A rollout is always a
+//! trajectory the model can reach (shifting the QP's own predicted states instead can start
+//! from one RK4 cannot integrate: DECISIONS.md, "NMPC: the RTI linearisation point"), costs
+//! nothing extra (the intervals are evaluated for the Jacobians anyway), and the
+//! multiple-shooting QP is unchanged.
 //!
 //! The Hessian is Gauss-Newton: the cost is already quadratic in `(x, tau)`, so its Hessian is
 //! exact (constant but for mu) and only the dynamics' curvature is left out. The Jacobians are
@@ -171,8 +165,8 @@
 //! Interior-point tolerances 1e-7 (`tol_gap`, `tol_feas`), at most 50 iterations, 0.25 s wall
 //! limit (half the period; only a failing solve ever reaches it), no iterative refinement of
 //! the KKT solves, step fraction 0.999. `nmpc-bench` runs a second closed loop with 1e-10,
-//! refinement on and clarabel's 0.99 in the same run and reports the largest differences: on
-//! the bench's 120 s turning run they are below 1e-4 deg of heading, 1e-6 m/s and 0.05 N m.
+//! refinement on and clarabel's 0.99 in the same run and reports the largest differences (what
+//! they were when the settings were chosen: DECISIONS.md, "NMPC: solver settings").
 //!
 //! # Failures
 //!

@@ -18,8 +18,8 @@
 //! [`Discretisation::ExplicitEuler`] takes `n_mean = n(nu_{k-1})`, the method.md form.
 //! [`Discretisation::Trapezoidal`] (the default) takes `n_mean = (n(nu_{k-1}) + n(nu_k)) / 2`:
 //! `nu_k` has been measured already, so this costs nothing, and it removes the first-order bias
-//! `(h/2) dn/dt` Euler leaves while the boat accelerates or turns (20 N at 50 Hz in a hard
-//! acceleration, 500 N at the paper's 0.5 s). Both keep the error pole at `1 - Gamma sigma h`:
+//! `(h/2) dn/dt` Euler leaves while the boat accelerates or turns (its size: DECISIONS.md,
+//! "Observer: trapezoidal velocity terms"). Both keep the error pole at `1 - Gamma sigma h`:
 //! subtracting the plant's `M (nu_k - nu_{k-1}) = h (tau_mean - n_mean + tau_d_mean)` gives
 //! `z_k = (1 - Gamma sigma h) z_{k-1}` for a constant disturbance, stable while
 //! `Gamma sigma h < 2` (checked when the observer is built) and without overshoot while it is
