@@ -141,7 +141,7 @@ pub struct LayerClip {
 pub struct ClipReport {
     /// The source folder's name.
     pub source: String,
-    /// The box asked for \[m, EUREF89 / the source's UTM zone\].
+    /// The box asked for \[m, the source's metric frame\].
     pub requested: Bounds,
     /// The box written: the requested one cut to the source's frame.
     pub clipped: Bounds,

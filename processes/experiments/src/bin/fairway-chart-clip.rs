@@ -11,7 +11,7 @@
 use anyhow::Context;
 use clap::Parser;
 use fairway_charts::Bounds;
-use fairway_experiments::chart_clip::{self, DEFAULT_MARGIN_M};
+use fairway_experiments::chart_clip::{self, ClipError, DEFAULT_MARGIN_M};
 use std::path::PathBuf;
 
 /// Clips a seacharts chart (land, shore, seabedNm shapefiles) to a box.
@@ -27,10 +27,10 @@ struct Args {
     /// Scenario files whose starts and waypoints the box must hold (repeatable).
     #[arg(long = "scenario", required_unless_present = "bbox")]
     scenarios: Vec<PathBuf>,
-    /// Margin around the scenarios' points [m]; must exceed their grounding lookup radius.
+    /// Margin around the scenarios' points, metres; must exceed their grounding lookup radius.
     #[arg(long, default_value_t = DEFAULT_MARGIN_M)]
     margin_m: f64,
-    /// An explicit box instead: MIN_NORTH,MIN_EAST,MAX_NORTH,MAX_EAST [m, the chart's frame].
+    /// An explicit box instead: MIN_NORTH,MIN_EAST,MAX_NORTH,MAX_EAST in metres of the chart's frame.
     #[arg(long = "box", value_name = "N0,E0,N1,E1", conflicts_with = "scenarios")]
     bbox: Option<String>,
 }
@@ -79,6 +79,8 @@ fn main() {
     })();
     if let Err(e) = result {
         eprintln!("error: {e:#}");
-        std::process::exit(2);
+        // a file that cannot be read or written is a failure; anything else is bad input
+        let io = matches!(e.downcast_ref::<ClipError>(), Some(ClipError::Io { .. }));
+        std::process::exit(if io { 1 } else { 2 });
     }
 }
