@@ -155,6 +155,17 @@ pub struct ClipReport {
     pub layers: Vec<LayerClip>,
 }
 
+/// The overlap of two boxes, `None` when it has no area.
+pub fn intersection(a: &Bounds, b: &Bounds) -> Option<Bounds> {
+    let o = Bounds {
+        min_north_m: a.min_north_m.max(b.min_north_m),
+        max_north_m: a.max_north_m.min(b.max_north_m),
+        min_east_m: a.min_east_m.max(b.min_east_m),
+        max_east_m: a.max_east_m.min(b.max_east_m),
+    };
+    (o.min_north_m < o.max_north_m && o.min_east_m < o.max_east_m).then_some(o)
+}
+
 /// One side of the box: the half plane `sign * (p[axis] - value) >= 0`.
 #[derive(Clone, Copy)]
 struct Side {
@@ -312,17 +323,11 @@ pub fn clip_seacharts(src: &Path, out: &Path, bounds: Bounds) -> Result<ClipRepo
         });
     }
     let frame = chart.bounds();
-    let clipped = Bounds {
-        min_north_m: bounds.min_north_m.max(frame.min_north_m),
-        max_north_m: bounds.max_north_m.min(frame.max_north_m),
-        min_east_m: bounds.min_east_m.max(frame.min_east_m),
-        max_east_m: bounds.max_east_m.min(frame.max_east_m),
-    };
-    if !(clipped.min_north_m < clipped.max_north_m && clipped.min_east_m < clipped.max_east_m) {
-        return Err(ClipError::Invalid(format!(
+    let clipped = intersection(&bounds, &frame).ok_or_else(|| {
+        ClipError::Invalid(format!(
             "the box {bounds:?} misses the chart's frame {frame:?}"
-        )));
-    }
+        ))
+    })?;
     let mut layers: Vec<ClippedLayer> = Vec::new();
     for (class, name) in [(FeatureClass::Land, "land"), (FeatureClass::Shore, "shore")] {
         if chart.layer(name).is_none() {

@@ -155,14 +155,8 @@ fn the_clip_answers_grounding_queries_as_the_full_chart_inside_its_box() {
     let b = clip.bounds();
     let scenarios = scenarios_on_the_clip();
     let wanted = chart_clip::scenario_box(&scenarios, DEFAULT_MARGIN_M).unwrap();
-    let f = full.bounds();
-    let expected = Bounds {
-        min_north_m: wanted.min_north_m.max(f.min_north_m),
-        max_north_m: wanted.max_north_m.min(f.max_north_m),
-        min_east_m: wanted.min_east_m.max(f.min_east_m),
-        max_east_m: wanted.max_east_m.min(f.max_east_m),
-    };
-    assert_eq!(b, expected, "the frame of the clip is the box");
+    let expected = chart_clip::intersection(&wanted, &full.bounds());
+    assert_eq!(Some(b), expected, "the frame of the clip is the box");
     let mut rng = StdRng::seed_from_u64(9);
     let points: Vec<PointNe> = (0..20_000)
         .map(|_| {
