@@ -30,7 +30,7 @@ source "$(dirname "$0")/build-lib.sh"
 # shellcheck source=scripts/runs-lib.sh
 source "$fairway_root/scripts/runs-lib.sh"
 
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 bad() { echo "error: $1" >&2; usage >&2; exit 2; }
 
 src=""; out=""; shard="0/1"; sharded=0; merge_only=0; controller=""; roots=()

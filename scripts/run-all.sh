@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
                 [ $# -ge 2 ] || { echo "error: $1 needs a value" >&2; exit 2; }
                 args+=("$1" "$2"); shift 2 ;;
     --quiet)    args+=("$1"); shift ;;
-    -h|--help)  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help)  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *)          echo "error: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
