@@ -6,6 +6,9 @@
 //! misreading it; the compile-time size asserts at the bottom of this file catch accidental
 //! layout changes.
 //!
+//! The samples serialise to JSON with serde, field by field, as the run log holds them, and
+//! deserialise back from it (`fairway-runfiles` reads the log into these types).
+//!
 //! Every sample travels with a [`SampleHeader`] (the iceoryx2 user header): sequence number,
 //! publisher epoch, CLOCK_MONOTONIC origin and publish timestamps, simulated time and tick.
 //!
@@ -16,7 +19,7 @@
 #![warn(missing_docs)]
 
 use iceoryx2::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub mod services;
 
@@ -28,7 +31,7 @@ pub const MAX_TARGETS: usize = 16;
 /// `seq` restarts at 0 when a publisher restarts, and `epoch` then changes: a consumer that keys
 /// on `(epoch, seq)` detects restarts, gaps and reordering.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::SampleHeader/v1")]
 pub struct SampleHeader {
     /// Per-publisher sequence number, starting at 0.
@@ -113,7 +116,7 @@ impl ProcessRole {
 /// Own-ship state: truth (`fairway/truth/ownship`) or measured (`fairway/ownship/state`).
 /// Position NED, velocities body frame.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::VesselStateSample/v1")]
 pub struct VesselStateSample {
     /// North position \[m\] (UTM northing in the shipped scenarios).
@@ -155,7 +158,7 @@ impl VesselStateSample {
 
 /// A force/moment triple in the body frame.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::BodyForce/v1")]
 pub struct BodyForce {
     /// Surge force \[N\].
@@ -185,7 +188,7 @@ impl BodyForce {
 /// Actuator forces the plant (or bridge) actually applied in the last step, after saturation
 /// (`fairway/ownship/applied`). The observer needs exactly these.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::AppliedForces/v1")]
 pub struct AppliedForces {
     /// Applied forces, body frame (sway is always 0: the boat is under-actuated).
@@ -203,7 +206,7 @@ pub struct AppliedForces {
 /// True environmental disturbance acting on the own ship (`fairway/truth/disturbance`);
 /// for evaluation only, never for a controller.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::TrueDisturbance/v1")]
 pub struct TrueDisturbance {
     /// Wind force, body.
@@ -226,7 +229,7 @@ pub struct TrueDisturbance {
 
 /// One target ship's state, NED.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::TargetShip/v1")]
 pub struct TargetShip {
     /// Identifier (scenario id, or MMSI for AIS).
@@ -249,7 +252,7 @@ pub struct TargetShip {
 
 /// Target ships (`fairway/truth/targets`): a fixed-capacity list, the first `count` valid.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::TargetShips/v1")]
 pub struct TargetShips {
     /// Number of valid entries in `ships`.
@@ -283,7 +286,7 @@ pub enum GuidanceMode {
 
 /// Guidance reference for the controllers (`fairway/guidance`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::GuidanceReference/v1")]
 pub struct GuidanceReference {
     /// Desired heading \[rad\].
@@ -335,7 +338,7 @@ impl ControllerKind {
 
 /// Actuator command (`fairway/control/command`, or a controller's own service).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::ControlCommand/v1")]
 pub struct ControlCommand {
     /// Surge force \[N\].
@@ -370,7 +373,7 @@ pub enum ClockMode {
 
 /// Simulation clock tick (`fairway/clock`), published by the plant after the samples of the tick.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::ClockTick/v1")]
 pub struct ClockTick {
     /// Tick number, from 0.
@@ -392,7 +395,7 @@ pub const DONE_FLAG_READY: u32 = 1;
 
 /// Lockstep acknowledgement (`fairway/clock/done`): a participant has finished with `tick`.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::TickDone/v1")]
 pub struct TickDone {
     /// The acknowledged tick.
@@ -419,7 +422,7 @@ pub enum HealthState {
 
 /// Liveness and counters of one process (`fairway/health`), about 10 Hz of wall time.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::Heartbeat/v1")]
 pub struct Heartbeat {
     /// [`ProcessRole`] as `u32`.
@@ -444,7 +447,7 @@ pub struct Heartbeat {
 
 /// Disturbance estimate of the observer (`fairway/disturbance`), body frame.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::DisturbanceEstimate/v1")]
 pub struct DisturbanceEstimate {
     /// Estimated generalised disturbance tau_hat.
@@ -461,7 +464,7 @@ pub const MAX_HORIZON: usize = 128;
 /// One point of a predicted trajectory: state at step k and the input applied from k to k+1
 /// (the input of the last point is zero).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::PlanPoint/v1")]
 pub struct PlanPoint {
     /// North \[m\].
@@ -575,7 +578,7 @@ pub const MAX_GROUNDING_POINTS: usize = 8;
 
 /// One radar plot, already in the NED frame (position noise included, identity unknown).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::RadarDetection/v1")]
 pub struct RadarDetection {
     /// North position \[m\].
@@ -586,7 +589,7 @@ pub struct RadarDetection {
 
 /// One radar scan (`fairway/sensors/radar`): every plot of one antenna revolution.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::RadarScan/v1")]
 pub struct RadarScan {
     /// Own-ship North position when the scan was taken \[m\].
@@ -624,7 +627,7 @@ pub enum AisClass {
 
 /// One decoded AIS position report, projected to the scenario's NED frame.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::AisReport/v1")]
 pub struct AisReport {
     /// MMSI (the scenario id for simulated targets).
@@ -649,7 +652,7 @@ pub struct AisReport {
 
 /// AIS reports received since the previous sample (`fairway/sensors/ais`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::AisReports/v1")]
 pub struct AisReports {
     /// Number of valid entries in `reports`.
@@ -686,7 +689,7 @@ pub enum TrackStatus {
 
 /// One target track: constant-velocity Kalman filter state on (N, E, V_N, V_E).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::Track/v1")]
 pub struct Track {
     /// Track id, unique within a tracker start.
@@ -721,7 +724,7 @@ pub struct Track {
 
 /// The tracker's output (`fairway/tracks`): a fixed-capacity list, the first `count` valid.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::TrackList/v1")]
 pub struct TrackList {
     /// Number of valid entries in `tracks`.
@@ -741,7 +744,7 @@ impl TrackList {
 
 /// A point on a hazard boundary.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::GroundingPoint/v1")]
 pub struct GroundingPoint {
     /// North position \[m\].
@@ -755,7 +758,7 @@ pub struct GroundingPoint {
 /// The closest grounding points to the own ship (`fairway/hazards`), nearest first, from
 /// distinct hazards, within the configured radius.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::GroundingPoints/v1")]
 pub struct GroundingPoints {
     /// Own-ship North position the query was made from \[m\].
@@ -813,7 +816,7 @@ pub enum ColregRole {
 
 /// One encounter as guidance sees it.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::ColregEncounter/v1")]
 pub struct ColregEncounter {
     /// Track id.
@@ -839,7 +842,7 @@ pub struct ColregEncounter {
 /// COLREG classification of every track (`fairway/guidance/colregs`), published with each
 /// guidance reference.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize, Deserialize)]
 #[type_name("fairway::ColregStatus/v1")]
 pub struct ColregStatus {
     /// Number of valid entries in `encounters`.
