@@ -8,7 +8,6 @@
 //! - [`fallback`]: who drives when solves fail (plain logic).
 //! - [`controller`]: [`controller::NmpcController`], wire types in and out, its own period.
 //! - [`ports`]: the adapter to the bus; `src/main.rs` is the thin process main.
-//! - [`summary`]: percentiles and the `nmpc` object of `summary.json` ([`summary::summarize`]).
 //! - [`sim`], [`dump`]: the in-process closed loop and the JSON dump of the bench.
 //!
 //! ```
@@ -237,4 +236,3 @@ pub mod qp;
 pub mod rk4;
 pub mod sim;
 pub mod solver;
-pub mod summary;

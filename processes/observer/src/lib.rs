@@ -9,7 +9,6 @@
 //! - [`gain`]: `T` and `sigma` of the paper for a general mass matrix.
 //! - [`observer`]: [`DisturbanceObserver`], the discrete observer with its health rules; plain
 //!   data in and out, no IPC, no clock (time is passed in).
-//! - [`summary`]: error statistics of estimates against the truth, for `summary.json`.
 //! - [`ports`]: the adapter to the bus (lockstep and realtime).
 //!
 //! The observer's model is the controllers' model,
@@ -32,7 +31,6 @@
 pub mod gain;
 pub mod observer;
 pub mod ports;
-pub mod summary;
 
 pub use observer::{
     Discretisation, DisturbanceObserver, DisturbanceObserverBuilder, Estimate, ObserverBuildError,

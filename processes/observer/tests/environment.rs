@@ -7,7 +7,6 @@ mod common;
 
 use common::*;
 use fairway_model::params::VesselParams;
-use fairway_observer::summary::{error_summary, ErrorSample};
 use fairway_observer::{Discretisation, DisturbanceObserver, DisturbanceObserverBuilder};
 
 const DURATION_S: f64 = 300.0;
@@ -48,17 +47,6 @@ fn estimate_follows_wind_current_and_waves() {
     let bias = mean_error(&rec, on_straight_legs);
     println!("scenario-5 sea, Gamma 1 /s @ 50 Hz: RMSE {e:.0?}, max {m:.0?}, RMS truth {t:.0?}");
     println!("  mean error on the straight legs {bias:.1?}");
-    // The summary function the recorder calls gives the same figures.
-    let s = error_summary(rec.iter().filter(|r| r.t_s >= FROM_S).map(|r| ErrorSample {
-        estimate: r.est.tau_hat,
-        truth: r.truth,
-        healthy: r.est.healthy,
-    }))
-    .unwrap();
-    for i in 0..3 {
-        assert!((s.rmse_n[i] - e[i]).abs() < 1e-6 * (1.0 + e[i]));
-        assert_eq!(s.max_abs_n[i], m[i]);
-    }
     // Most of the error is first-order wave force at the encounter frequency (periods of a few
     // seconds), which a 1 s observer follows attenuated and late; on average it is unbiased.
     // Regression bounds with about 30 % margin over the measured [302, 1052, 692].

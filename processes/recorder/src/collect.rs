@@ -3,36 +3,23 @@
 use crate::run_data::{
     EncounterSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack, TrackFix,
 };
+use fairway_runfiles::summary::ProcessHealth;
 use fairway_scenario::Scenario;
 use fairway_types::{
     ColregStatus, ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole,
-    TargetShips, TrackList, TrueDisturbance, VesselStateSample,
+    SampleHeader, TargetShips, TrackList, TrueDisturbance, VesselStateSample,
 };
-use serde::Serialize;
 use std::collections::BTreeMap;
 
 const NS: f64 = 1e-9;
-
-/// Health statistics of one process, as reported in `summary.json` under `processes`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct ProcessHealth {
-    /// Heartbeats received.
-    pub heartbeats: u64,
-    /// Samples the process counted as malformed and skipped (last report).
-    pub samples_skipped: u64,
-    /// Errors the process survived (last report).
-    pub errors: u64,
-    /// Main-loop cycles (last report).
-    pub cycles: u64,
-}
 
 /// Accumulates a run.
 #[derive(Debug, Default)]
 pub struct Collector {
     run: RunData,
-    health: BTreeMap<&'static str, ProcessHealth>,
-    /// NMPC statuses in order.
-    pub nmpc: Vec<NmpcStatus>,
+    health: BTreeMap<String, ProcessHealth>,
+    /// NMPC statuses with their headers, in order of arrival.
+    pub nmpc: Vec<(SampleHeader, NmpcStatus)>,
     /// Observer estimates by tick.
     pub estimates: BTreeMap<u64, DisturbanceEstimate>,
     /// True disturbance by tick.
@@ -80,23 +67,17 @@ impl Collector {
         }
     }
 
-    /// A true own-ship state at `sim_time_ns`.
-    pub fn own_truth(&mut self, sim_time_ns: u64, s: &VesselStateSample) {
-        self.run.own.push(OwnSample {
-            t_s: sim_time_ns as f64 * NS,
-            north_m: s.north_m,
-            east_m: s.east_m,
-            heading_rad: s.heading_rad,
-            surge_mps: s.surge_mps,
-            sway_mps: s.sway_mps,
-            yaw_rate_radps: s.yaw_rate_radps,
-        });
+    /// A true own-ship state.
+    pub fn own_truth(&mut self, h: &SampleHeader, s: &VesselStateSample) {
+        self.run
+            .own
+            .push(OwnSample::of(h.sim_time_ns as f64 * NS, s));
     }
 
     /// The command in charge (its references are what the state should follow).
-    pub fn command(&mut self, sim_time_ns: u64, c: &ControlCommand) {
+    pub fn command(&mut self, h: &SampleHeader, c: &ControlCommand) {
         self.run.refs.push(RefSample {
-            t_s: sim_time_ns as f64 * NS,
+            t_s: h.sim_time_ns as f64 * NS,
             heading_des_rad: c.heading_ref_rad,
             surge_des_mps: c.surge_ref_mps,
             yaw_rate_des_radps: c.yaw_rate_ref_radps,
@@ -104,7 +85,7 @@ impl Collector {
     }
 
     /// True target states; a target not in the scenario is added as it appears.
-    pub fn targets(&mut self, sim_time_ns: u64, t: &TargetShips) {
+    pub fn targets(&mut self, h: &SampleHeader, t: &TargetShips) {
         for ship in t.valid() {
             let idx = match self.run.targets.iter().position(|x| x.id == ship.id) {
                 Some(i) => i,
@@ -117,44 +98,45 @@ impl Collector {
                     self.run.targets.len() - 1
                 }
             };
-            self.run.targets[idx].samples.push(TargetSample {
-                t_s: sim_time_ns as f64 * NS,
-                north_m: ship.north_m,
-                east_m: ship.east_m,
-                heading_rad: ship.heading_rad,
-                speed_mps: ship.speed_mps,
-            });
+            self.run.targets[idx]
+                .samples
+                .push(TargetSample::of(h.sim_time_ns as f64 * NS, ship));
         }
     }
 
     /// A heartbeat.
     pub fn heartbeat(&mut self, h: &Heartbeat) {
         let name = ProcessRole::from_u32(h.role).map_or("unknown", ProcessRole::name);
-        let e = self.health.entry(name).or_default();
+        let e = self.health.entry(name.to_string()).or_default();
         e.heartbeats += 1;
         e.samples_skipped = h.samples_skipped;
         e.errors = h.errors;
         e.cycles = h.cycles;
     }
 
-    /// A true disturbance of `tick`.
-    pub fn true_disturbance(&mut self, tick: u64, d: &TrueDisturbance) {
-        self.true_disturbance.insert(tick, *d);
+    /// A true disturbance (by its tick).
+    pub fn true_disturbance(&mut self, h: &SampleHeader, d: &TrueDisturbance) {
+        self.true_disturbance.insert(h.tick, *d);
     }
 
-    /// An observer estimate of `tick`.
-    pub fn estimate(&mut self, tick: u64, e: &DisturbanceEstimate) {
-        self.estimates.insert(tick, *e);
+    /// An observer estimate (by its tick).
+    pub fn estimate(&mut self, h: &SampleHeader, e: &DisturbanceEstimate) {
+        self.estimates.insert(h.tick, *e);
     }
 
-    /// A track list at `sim_time_ns`.
-    pub fn tracks(&mut self, sim_time_ns: u64, t: &TrackList) {
-        self.track_lists.push((sim_time_ns, *t));
+    /// An NMPC status.
+    pub fn nmpc_status(&mut self, h: &SampleHeader, s: &NmpcStatus) {
+        self.nmpc.push((*h, *s));
     }
 
-    /// A COLREG classification at `sim_time_ns`.
-    pub fn colregs(&mut self, sim_time_ns: u64, c: &ColregStatus) {
-        self.colreg_status.push((sim_time_ns, *c));
+    /// A track list.
+    pub fn tracks(&mut self, h: &SampleHeader, t: &TrackList) {
+        self.track_lists.push((h.sim_time_ns, *t));
+    }
+
+    /// A COLREG classification.
+    pub fn colregs(&mut self, h: &SampleHeader, c: &ColregStatus) {
+        self.colreg_status.push((h.sim_time_ns, *c));
     }
 
     /// Ends the run.
@@ -162,7 +144,7 @@ impl Collector {
         mut self,
         wall_time_s: f64,
         completed: bool,
-    ) -> (RunData, BTreeMap<&'static str, ProcessHealth>) {
+    ) -> (RunData, BTreeMap<String, ProcessHealth>) {
         self.run.wall_time_s = wall_time_s;
         self.run.completed = completed;
         self.run.encounters = self

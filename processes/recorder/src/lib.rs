@@ -1,9 +1,12 @@
-//! The recorder: logs every sample of a run to MCAP and, at the end, writes `summary.json`,
-//! `trajectory.png` and `states.png`.
+//! The recorder: logs every sample of a run to MCAP (`run.mcap`, and the wall-clock solve
+//! times to `timing.mcap`) and, at the end, writes `summary.json`, `trajectory.png` and
+//! `states.png`. The files' contract (the summary types, the log format and its reader, the
+//! percentile) is `fairway-runfiles`.
 //!
-//! Layers: [`run_data`] (plain collected data), [`metrics`] (the summary), [`plots`],
-//! [`log`] (the MCAP format, documented there), [`collect`] (samples to run data) — none of
-//! them knows IPC — and [`ports`], the adapter to the bus.
+//! Layers: [`run_data`] (plain collected data), [`metrics`] (the summary),
+//! [`controller_stats`] and [`tracking_stats`] (its `nmpc`, `observer` and `tracking` blocks),
+//! [`plots`], [`log`] (writing MCAP), [`collect`] (samples to run data) — none of them knows
+//! IPC — and [`ports`], the adapter to the bus, with the table of logged services.
 
 #![warn(missing_docs)]
 

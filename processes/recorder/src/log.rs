@@ -1,16 +1,13 @@
-//! The run log: an MCAP file (`run.mcap`) that Foxglove Studio and the `mcap` CLI open directly.
+//! Writing the MCAP logs (`run.mcap`, `timing.mcap`) that Foxglove Studio and the `mcap` CLI
+//! open directly; the format is the run files' ([`fairway_runfiles::log`], which reads them).
 //!
-//! Format, for users:
-//! - one channel per service, topic = `/` + service name (`/fairway/truth/ownship`, ...);
-//! - message encoding `json`, schema encoding `jsonschema` (schema name = the wire type's
-//!   versioned name, e.g. `fairway::VesselStateSample/v1`), so every field is plottable by name;
-//! - each message is the sample's fields at the top level plus `header`: `{seq, tick,
-//!   sim_time_s, publisher}`; log and publish time are the **simulated** time in ns;
-//! - in lockstep, messages are written in a canonical order — by tick, then topic, publisher and
-//!   sequence number — and carry nothing from the wall clock, so two runs of the same scenario
-//!   write byte-identical files (the determinism test compares them). Wall-clock timestamps of
-//!   the headers stay out of this file for that reason.
+//! In lockstep, messages are written in a canonical order — by tick, then topic, publisher and
+//! sequence number ([`TickOrderer`]) — and carry nothing from the wall clock, so two runs of the
+//! same scenario write byte-identical `run.mcap` files (the determinism test compares them).
+//! Wall-clock timestamps of the headers stay out for that reason, and wall-clock measurements
+//! in samples go to `timing.mcap` instead.
 
+use fairway_runfiles::records::{LogHeader, Logged};
 use serde::Serialize;
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -43,39 +40,19 @@ pub struct TopicDef {
 }
 
 impl TopicDef {
-    /// A topic for service `service` carrying `T`, its schema derived from `T::default()`.
-    pub fn new<T: Serialize + Default>(service: &str, schema_name: &str) -> Self {
-        let example = serde_json::to_value(LoggedRef {
+    /// A topic (`/fairway/...`) carrying `T`, its schema derived from `T::default()`.
+    pub fn new<T: Serialize + Default>(topic: String, schema_name: &str) -> Self {
+        let example = serde_json::to_value(Logged {
             header: LogHeader::default(),
             data: &T::default(),
         })
         .unwrap_or(Value::Null);
         Self {
-            topic: format!("/{service}"),
+            topic,
             schema_name: schema_name.to_string(),
             schema: schema_of(&example),
         }
     }
-}
-
-/// The deterministic part of a sample header, as logged.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct LogHeader {
-    /// Publisher sequence number.
-    pub seq: u64,
-    /// Tick.
-    pub tick: u64,
-    /// Simulated time \[s\].
-    pub sim_time_s: f64,
-    /// Publisher role name.
-    pub publisher: &'static str,
-}
-
-#[derive(Serialize)]
-struct LoggedRef<'a, T: Serialize> {
-    header: LogHeader,
-    #[serde(flatten)]
-    data: &'a T,
 }
 
 /// A JSON schema for values shaped like `v` (numbers, booleans, strings, arrays, objects).
@@ -126,12 +103,13 @@ impl PendingMessage {
         sim_time_ns: u64,
         data: &T,
     ) -> Self {
-        let json = serde_json::to_vec(&LoggedRef { header, data }).unwrap_or_default();
+        let (tick, seq) = (header.tick, header.seq);
+        let json = serde_json::to_vec(&Logged { header, data }).unwrap_or_default();
         Self {
-            tick: header.tick,
+            tick,
             topic,
             publisher_role: role,
-            seq: header.seq,
+            seq,
             sim_time_ns,
             json,
         }
@@ -271,7 +249,7 @@ mod tests {
 
     #[test]
     fn schema_describes_header_and_fields() {
-        let t = TopicDef::new::<Demo>("fairway/demo", "fairway::Demo/v1");
+        let t = TopicDef::new::<Demo>("/fairway/demo".into(), "fairway::Demo/v1");
         assert_eq!(t.topic, "/fairway/demo");
         let props = &t.schema["properties"];
         assert_eq!(props["surge_mps"]["type"], "number");
@@ -309,13 +287,16 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("fw-log-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("t.mcap");
-        let mut log =
-            McapLog::create(&path, &[TopicDef::new::<Demo>("fairway/demo", "Demo")]).unwrap();
+        let mut log = McapLog::create(
+            &path,
+            &[TopicDef::new::<Demo>("/fairway/demo".into(), "Demo")],
+        )
+        .unwrap();
         let h = LogHeader {
             seq: 0,
             tick: 3,
             sim_time_s: 0.06,
-            publisher: "plant",
+            publisher: "plant".into(),
         };
         log.write(&PendingMessage::encode(
             0,
@@ -330,15 +311,14 @@ mod tests {
         ))
         .unwrap();
         assert_eq!(log.finish().unwrap(), 1);
-        let bytes = std::fs::read(&path).unwrap();
-        let messages: Vec<_> = mcap::MessageStream::new(&bytes)
-            .unwrap()
-            .collect::<Result<_, _>>()
-            .unwrap();
+        let log = fairway_runfiles::log::RunLog::open(&path).unwrap();
+        assert_eq!(log.topics().unwrap(), ["/fairway/demo"]);
+        let messages: Vec<_> = log.messages().unwrap().collect::<Result<_, _>>().unwrap();
         assert_eq!(messages.len(), 1);
-        assert_eq!(messages[0].channel.topic, "/fairway/demo");
-        assert_eq!(messages[0].log_time, 60_000_000);
-        let v: Value = serde_json::from_slice(&messages[0].data).unwrap();
+        assert_eq!(messages[0].topic(), "/fairway/demo");
+        assert_eq!(messages[0].schema_name(), Some("Demo"));
+        assert_eq!(messages[0].log_time_ns, 60_000_000);
+        let v: Value = messages[0].json().unwrap();
         assert_eq!(v["surge_mps"], 7.0);
         assert_eq!(v["header"]["tick"], 3);
         let _ = std::fs::remove_dir_all(dir);

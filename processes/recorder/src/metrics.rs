@@ -1,4 +1,5 @@
-//! End-of-run metrics: collision, CPA per target, goal, cross-track error, as `summary.json`.
+//! End-of-run metrics: collision, CPA per target, goal, cross-track error, COLREG encounters,
+//! grounding — the metrics of `summary.json` ([`fairway_runfiles::summary::Summary`]).
 //!
 //! Everything here is a pure function of a [`RunData`]; no IPC, no clock. Distances are between ship
 //! centres (hull extent is not subtracted), in the NED metres the run was recorded in.
@@ -8,178 +9,77 @@
 //! Non-finite samples (a diverged simulation) are skipped, not propagated.
 //!
 //! ```
-//! use fairway_recorder::metrics::{summarize, Thresholds};
+//! use fairway_recorder::metrics::{summarize, thresholds, Blocks};
 //! use fairway_recorder::run_data::RunData;
 //!
-//! let summary = summarize(&RunData::default(), &Thresholds::default());
+//! let th = thresholds(&fairway_scenario::EvaluationConfig::default());
+//! let summary = summarize(&RunData::default(), &th, Blocks::empty());
 //! assert!(!summary.goal_reached);
 //! let json = serde_json::to_string(&summary).unwrap();
 //! assert!(json.contains("\"time_to_goal_s\":null"));
 //! ```
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+use fairway_runfiles::summary::{
+    ColregSummary, CrossTrackError, LogFile, NmpcSummary, ObserverSummary, ProcessHealth, Summary,
+    TargetSummary, Thresholds, TrackingSummary,
+};
+use fairway_scenario::EvaluationConfig;
 
 use crate::run_data::{EncounterSample, OwnSample, RunData, TargetSample};
 
-/// Hull length of the Telemetron, the own ship of the paper's scenarios \[m\].
-pub const TELEMETRON_LENGTH_M: f64 = 8.45;
-
-/// Goal radius in own-ship lengths (colav-simulator: goal reached within 7 L of the last waypoint).
-pub const GOAL_RADIUS_IN_LENGTHS: f64 = 7.0;
-
-/// Pass/fail distances of a run. All centre-to-centre, in metres.
-///
-/// Defaults are the small-craft lines of the literature (NTNU evaluator) and the paper's own ship:
-/// collision 30 m, near miss 50 m, minimum CPA 100 m, goal radius 7 L = 59.15 m for L = 8.45 m.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Thresholds {
-    /// A target centre within this distance at any time is a collision \[m\].
-    pub collision_m: f64,
-    /// A CPA at or below this distance is a near miss \[m\].
-    pub near_miss_m: f64,
-    /// A CPA below this distance fails the minimum-CPA line \[m\].
-    pub min_cpa_m: f64,
-    /// The own ship within this distance of the last waypoint has reached the goal \[m\].
-    pub goal_radius_m: f64,
+/// The summary's lines, from the scenario's `[evaluation]`.
+pub fn thresholds(e: &EvaluationConfig) -> Thresholds {
+    Thresholds {
+        collision_m: e.collision_m,
+        near_miss_m: e.near_miss_m,
+        min_cpa_m: e.min_cpa_m,
+        goal_radius_m: e.goal_radius_m,
+    }
 }
 
-impl Thresholds {
-    /// Default lines with the goal radius set to 7 own-ship lengths.
-    ///
-    /// The radius is rounded to the centimetre so that it reads as, e.g., `59.15` in the summary
-    /// rather than `59.14999999999999` (7 * 8.45 in binary floating point).
-    pub fn for_own_length(length_m: f64) -> Self {
+/// The blocks of the summary that are not computed from the [`RunData`]: the log files, the
+/// heartbeats and the controller and tracker statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocks {
+    /// `run.mcap` as written.
+    pub log: LogFile,
+    /// `timing.mcap` as written.
+    pub timing_log: LogFile,
+    /// Heartbeats per process.
+    pub processes: BTreeMap<String, ProcessHealth>,
+    /// [`crate::controller_stats::nmpc_summary`].
+    pub nmpc: Option<NmpcSummary>,
+    /// [`crate::controller_stats::observer_summary`].
+    pub observer: Option<ObserverSummary>,
+    /// [`crate::tracking_stats::tracking_summary`].
+    pub tracking: Option<TrackingSummary>,
+}
+
+impl Blocks {
+    /// Empty logs, no heartbeats, no controller or tracker blocks.
+    pub fn empty() -> Self {
         Self {
-            collision_m: 30.0,
-            near_miss_m: 50.0,
-            min_cpa_m: 100.0,
-            goal_radius_m: (GOAL_RADIUS_IN_LENGTHS * length_m * 100.0).round() / 100.0,
-        }
-    }
-
-    /// Checks that every distance is finite and non-negative.
-    ///
-    /// ## Errors
-    /// [`ThresholdsValidateError::Invalid`] naming the first offending field.
-    pub fn validate(&self) -> Result<(), ThresholdsValidateError> {
-        let fields = [
-            ("collision_m", self.collision_m),
-            ("near_miss_m", self.near_miss_m),
-            ("min_cpa_m", self.min_cpa_m),
-            ("goal_radius_m", self.goal_radius_m),
-        ];
-        match fields.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
-            Some(&(field, value)) => Err(ThresholdsValidateError::Invalid { field, value }),
-            None => Ok(()),
+            log: LogFile::mcap(fairway_runfiles::RUN_LOG, 0),
+            timing_log: LogFile::mcap(fairway_runfiles::TIMING_LOG, 0),
+            processes: BTreeMap::new(),
+            nmpc: None,
+            observer: None,
+            tracking: None,
         }
     }
 }
 
-impl Default for Thresholds {
-    fn default() -> Self {
-        Self::for_own_length(TELEMETRON_LENGTH_M)
-    }
-}
-
-/// Why a [`Thresholds`] was rejected.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ThresholdsValidateError {
-    /// A distance was negative, NaN or infinite.
-    #[error("threshold `{field}` must be a finite distance >= 0 m, got {value}")]
-    Invalid {
-        /// The offending field name.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-}
-
-/// Unsigned cross-track error statistics \[m\].
+/// Computes the run's [`Summary`] against `th`, with the `blocks` computed elsewhere. Never
+/// panics; see the module doc for empty input.
 ///
-/// Per own sample: the distance to the path polyline `own_waypoints` (minimum over its segments,
-/// unsigned), from the first sample up to and including the first sample inside the goal radius;
-/// after that the boat loiters and the distance would mean nothing. All three are 0 when there is
-/// no usable sample (no own samples or no waypoints).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct CrossTrackError {
-    /// Mean of |e| \[m\].
-    pub mean_abs: f64,
-    /// Maximum of |e| \[m\].
-    pub max_abs: f64,
-    /// Root mean square of e \[m\].
-    pub rms: f64,
-    /// Number of own samples that entered the statistics (extra key).
-    pub samples: usize,
-}
-
-/// Realised closest approach to one target.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TargetSummary {
-    /// Target id.
-    pub id: u32,
-    /// Realised minimum centre distance over the run \[m\]; `null` if the target has no sample
-    /// overlapping the own ship's time span.
-    pub cpa_m: Option<f64>,
-    /// Own-sample time of that minimum (the first, on ties) \[s\]; `null` with `cpa_m`.
-    pub t_cpa_s: Option<f64>,
-    /// `cpa_m <= near_miss_m` (a collision is a near miss too).
-    pub near_miss: bool,
-    /// `cpa_m < min_cpa_m`.
-    pub cpa_below_min: bool,
-    /// `cpa_m <= collision_m` (extra key).
-    pub collision: bool,
-}
-
-/// The content of `summary.json`. Field names are a contract with downstream tooling.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    /// Scenario name.
-    pub scenario: String,
-    /// Controller name.
-    pub controller: String,
-    /// Clock mode.
-    pub clock: String,
-    /// Time of the last own sample \[s\]; 0 for a run without own samples.
-    pub sim_time_s: f64,
-    /// Wall-clock duration \[s\]; 0 if the recorded value was not finite.
-    pub wall_time_s: f64,
-    /// Whether the run ran to its planned end.
-    pub completed: bool,
-    /// Any target centre within `collision_m` at any own sample time.
-    pub collision: bool,
-    /// Ran aground; `null` until a chart check fills [`RunData::grounded`].
-    pub grounded: Option<bool>,
-    /// Own ship within `goal_radius_m` of the last waypoint at any sample; false without waypoints.
-    pub goal_reached: bool,
-    /// First sample time inside the goal radius \[s\]; `null` if never reached.
-    pub time_to_goal_s: Option<f64>,
-    /// Minimum of the targets' `cpa_m` \[m\]; `null` without targets (or without overlapping samples).
-    pub min_target_distance_m: Option<f64>,
-    /// Closest approach to a grounding hazard \[m\]; `null` until a chart check fills it.
-    pub min_grounding_distance_m: Option<f64>,
-    /// Cross-track error statistics over the transit.
-    pub cross_track_error_m: CrossTrackError,
-    /// One entry per target, in the order of [`RunData::targets`].
-    pub targets: Vec<TargetSummary>,
-    /// The lines the flags above were judged against.
-    pub thresholds: Thresholds,
-    /// One entry per COLREG encounter guidance reported, in order of detection ([`colregs`]).
-    pub colregs: Vec<ColregSummary>,
-}
-
-impl Summary {
-    /// Pretty-printed JSON, as written to `summary.json`.
-    ///
-    /// ## Errors
-    /// Only if serde_json fails to serialise, which this plain structure does not provoke.
-    pub fn to_json_pretty(&self) -> Result<String, serde_json::Error> {
-        serde_json::to_string_pretty(self)
-    }
-}
-
-/// Computes the run's [`Summary`] against `th`. Never panics; see the module doc for empty input.
-pub fn summarize(run: &RunData, th: &Thresholds) -> Summary {
+/// The cross-track error: per own sample, the distance to the path polyline `own_waypoints`
+/// (minimum over its segments, unsigned), from the first sample up to and including the first
+/// sample inside the goal radius; after that the boat loiters and the distance would mean
+/// nothing. A target's CPA is its smallest centre distance at the own sample times (the target
+/// interpolated, never extrapolated); `t_cpa_s` is the first time of it.
+pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
     let sim_time_s = run
         .last_own_time_s()
         .filter(|t| t.is_finite())
@@ -242,56 +142,19 @@ pub fn summarize(run: &RunData, th: &Thresholds) -> Summary {
         cross_track_error_m,
         targets,
         thresholds: *th,
+        log: blocks.log,
+        timing_log: Some(blocks.timing_log),
+        processes: blocks.processes,
+        nmpc: blocks.nmpc,
+        observer: blocks.observer,
         colregs: colregs(run).0,
+        tracking: blocks.tracking,
     }
 }
 
 /// A course change at least this large counts as a turn \[deg\]: above the 2 deg a detectable
 /// change needs (method.md section 9) and clear of the yaw waves cause.
 pub const TURN_MIN_DEG: f64 = 5.0;
-
-/// What the own ship did in one COLREG encounter, as the summary's `colregs` reports it.
-///
-/// An encounter is one stretch of time in which guidance classified one track with one
-/// situation (from its detection within `colreg_range_m` until the pair has passed and opened;
-/// guidance latches the situation meanwhile).
-///
-/// - `id`: the scenario target the track is: its MMSI when AIS identified it (and a target has
-///   that id), else the true target nearest to the track's reported position at the
-///   encounter's closest range, else (no track positions logged) the target whose true range
-///   best matches the range guidance saw then.
-/// - `first_action_s`: the first time the encounter's field acted on the reference (guidance's
-///   `acting` flag); `null` if it never did.
-/// - `max_course_change_deg` and `turn`: the own ship's true course over ground
-///   (heading + atan(v / u)) is compared with the course it held at the first action (at the
-///   detection, when it never acted), from then until the pair has passed: the first
-///   classification at or after that time whose predicted closest approach is behind the pair
-///   (TCPA <= 0), else the end of the encounter. `max_course_change_deg` is the largest
-///   deviation in magnitude (>= 0); `turn` is the side of the first deviation of at least
-///   [`TURN_MIN_DEG`], `starboard` (clockwise) or `port` (the way the boat turned to act; its
-///   return to the path comes after), or `none` if the course stayed within it.
-/// - `cpa_m`: the realised closest approach to that target over the run (as in `targets`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ColregSummary {
-    /// Scenario target id (`null` when no target could be associated).
-    pub id: Option<u32>,
-    /// The tracker's track id (extra key).
-    pub track_id: u32,
-    /// `head-on`, `overtaking`, `being-overtaken`, `crossing-give-way` or `crossing-stand-on`.
-    pub situation: &'static str,
-    /// `give-way` or `stand-on`.
-    pub role: &'static str,
-    /// When guidance first classified the encounter \[s\] (extra key).
-    pub detected_s: f64,
-    /// First time the encounter's field acted \[s\].
-    pub first_action_s: Option<f64>,
-    /// Largest course deviation from the course held at the first action \[deg\].
-    pub max_course_change_deg: f64,
-    /// `starboard`, `port` or `none`.
-    pub turn: &'static str,
-    /// Realised closest approach to the target \[m\].
-    pub cpa_m: Option<f64>,
-}
 
 fn situation_name(code: u32) -> Option<&'static str> {
     Some(match code {
@@ -312,9 +175,29 @@ fn role_name(code: u32) -> Option<&'static str> {
     })
 }
 
-/// The `colregs` entries of a run, and the number of classification samples skipped for an
-/// unknown situation or role code or a non-finite time. See [`ColregSummary`] for the
-/// definitions. Never panics.
+/// The `colregs` entries of a run ([`ColregSummary`]: what the own ship did in each COLREG
+/// encounter), and the number of classification samples skipped for an unknown situation or
+/// role code or a non-finite time. Never panics.
+///
+/// An encounter is one stretch of time in which guidance classified one track with one
+/// situation (from its detection within `colreg_range_m` until the pair has passed and opened;
+/// guidance latches the situation meanwhile).
+///
+/// - `id`: the scenario target the track is: its MMSI when AIS identified it (and a target has
+///   that id), else the true target nearest to the track's reported position at the
+///   encounter's closest range, else (no track positions logged) the target whose true range
+///   best matches the range guidance saw then.
+/// - `first_action_s`: the first time the encounter's field acted on the reference (guidance's
+///   `acting` flag); `null` if it never did.
+/// - `max_course_change_deg` and `turn`: the own ship's true course over ground
+///   (heading + atan(v / u)) is compared with the course it held at the first action (at the
+///   detection, when it never acted), from then until the pair has passed: the first
+///   classification at or after that time whose predicted closest approach is behind the pair
+///   (TCPA <= 0), else the end of the encounter. `max_course_change_deg` is the largest
+///   deviation in magnitude (>= 0); `turn` is the side of the first deviation of at least
+///   [`TURN_MIN_DEG`], `starboard` (clockwise) or `port` (the way the boat turned to act; its
+///   return to the path comes after), or `none` if the course stayed within it.
+/// - `cpa_m`: the realised closest approach to that target over the run (as in `targets`).
 pub fn colregs(run: &RunData) -> (Vec<ColregSummary>, usize) {
     let mut skipped = 0;
     // Encounters per track: consecutive samples of one situation.
@@ -385,12 +268,14 @@ fn summarize_encounter(run: &RunData, samples: &[EncounterSample]) -> ColregSumm
     ColregSummary {
         id: target.map(|t| t.id),
         track_id: first.track_id,
-        situation: situation_name(first.situation).unwrap_or("unknown"),
-        role: role_name(first.role).unwrap_or("unknown"),
+        situation: situation_name(first.situation)
+            .unwrap_or("unknown")
+            .to_string(),
+        role: role_name(first.role).unwrap_or("unknown").to_string(),
         detected_s: first.t_s,
         first_action_s,
         max_course_change_deg: extreme,
-        turn: first_turn.unwrap_or("none"),
+        turn: first_turn.unwrap_or("none").to_string(),
         cpa_m: cpa.map(|(d, _)| d),
     }
 }
@@ -552,6 +437,11 @@ mod tests {
 
     const TOL: f64 = 1e-9;
 
+    /// The scenario's default lines.
+    pub(super) fn th() -> Thresholds {
+        thresholds(&EvaluationConfig::default())
+    }
+
     fn own_at(t_s: f64, north_m: f64, east_m: f64) -> OwnSample {
         OwnSample {
             t_s,
@@ -596,7 +486,7 @@ mod tests {
             own_waypoints: vec![[0.0, 0.0], [10_000.0, 0.0]],
             ..Default::default()
         };
-        let x = summarize(&run, &Thresholds::default()).cross_track_error_m;
+        let x = summarize(&run, &th(), Blocks::empty()).cross_track_error_m;
         assert_eq!(x.samples, 101);
         assert!((x.mean_abs - 5.0).abs() < TOL);
         assert!((x.max_abs - 5.0).abs() < TOL);
@@ -614,7 +504,7 @@ mod tests {
             own_waypoints: vec![[-10.0, 0.0], [1000.0, 0.0]],
             ..Default::default()
         };
-        let x = summarize(&run, &Thresholds::default()).cross_track_error_m;
+        let x = summarize(&run, &th(), Blocks::empty()).cross_track_error_m;
         assert!((x.mean_abs - 3.5).abs() < TOL);
         assert!((x.max_abs - 4.0).abs() < TOL);
         assert!((x.rms - 12.5_f64.sqrt()).abs() < TOL);
@@ -647,7 +537,7 @@ mod tests {
             }],
             ..Default::default()
         };
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         let t = s.targets[0];
         assert_eq!(t.id, 1);
         assert!((t.cpa_m.unwrap() - 200.0).abs() < TOL);
@@ -675,7 +565,7 @@ mod tests {
             }],
             ..Default::default()
         };
-        let t = summarize(&run, &Thresholds::default()).targets[0];
+        let t = summarize(&run, &th(), Blocks::empty()).targets[0];
         assert!((t.cpa_m.unwrap() - 200.0).abs() < 1e-6);
         assert!((t.t_cpa_s.unwrap() - 100.0).abs() < TOL);
     }
@@ -694,22 +584,22 @@ mod tests {
 
     #[test]
     fn collision_flag_flips_at_threshold() {
-        let th = Thresholds::default();
-        let at = summarize(&static_pair(30.0), &th);
+        let th = th();
+        let at = summarize(&static_pair(30.0), &th, Blocks::empty());
         assert!(at.collision && at.targets[0].collision);
-        let beyond = summarize(&static_pair(30.0 + 1e-9), &th);
+        let beyond = summarize(&static_pair(30.0 + 1e-9), &th, Blocks::empty());
         assert!(!beyond.collision && !beyond.targets[0].collision);
         assert!(beyond.targets[0].near_miss);
     }
 
     #[test]
     fn near_miss_and_min_cpa_flags_at_their_lines() {
-        let th = Thresholds::default();
-        assert!(summarize(&static_pair(50.0), &th).targets[0].near_miss);
-        assert!(!summarize(&static_pair(50.001), &th).targets[0].near_miss);
-        let at_min = summarize(&static_pair(100.0), &th).targets[0];
+        let th = th();
+        assert!(summarize(&static_pair(50.0), &th, Blocks::empty()).targets[0].near_miss);
+        assert!(!summarize(&static_pair(50.001), &th, Blocks::empty()).targets[0].near_miss);
+        let at_min = summarize(&static_pair(100.0), &th, Blocks::empty()).targets[0];
         assert!(!at_min.cpa_below_min && !at_min.near_miss);
-        assert!(summarize(&static_pair(99.999), &th).targets[0].cpa_below_min);
+        assert!(summarize(&static_pair(99.999), &th, Blocks::empty()).targets[0].cpa_below_min);
     }
 
     #[test]
@@ -723,7 +613,7 @@ mod tests {
             own_waypoints: vec![[0.0, 0.0], [1000.0, 0.0]],
             ..Default::default()
         };
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         assert!(s.goal_reached);
         assert_eq!(s.time_to_goal_s, Some(941.0));
         assert_eq!(s.cross_track_error_m.samples, 942);
@@ -738,7 +628,7 @@ mod tests {
             own_waypoints: vec![[0.0, 0.0], [1000.0, 0.0]],
             ..Default::default()
         };
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         assert!(!s.goal_reached);
         assert_eq!(s.time_to_goal_s, None);
         assert_eq!(s.cross_track_error_m.samples, 941);
@@ -751,7 +641,7 @@ mod tests {
             ..Default::default()
         };
         run.targets.push(TargetTrack::default());
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         assert_eq!(s.sim_time_s, 0.0);
         assert_eq!(s.wall_time_s, 0.0);
         assert!(!s.collision && !s.goal_reached);
@@ -768,7 +658,7 @@ mod tests {
         run.scenario = "head-on".into();
         run.controller = "pid".into();
         run.clock = "lockstep".into();
-        let v = serde_json::to_value(summarize(&run, &Thresholds::default())).unwrap();
+        let v = serde_json::to_value(summarize(&run, &th(), Blocks::empty())).unwrap();
         for key in [
             "scenario",
             "controller",
@@ -795,7 +685,10 @@ mod tests {
             assert!(v["targets"][0].get(key).is_some(), "missing {key}");
         }
         assert!(v["grounded"].is_null() && v["min_grounding_distance_m"].is_null());
-        assert_eq!(v["thresholds"]["goal_radius_m"], serde_json::json!(59.15));
+        assert_eq!(
+            v["thresholds"]["goal_radius_m"],
+            serde_json::json!(7.0 * 8.45)
+        );
         assert_eq!(v["thresholds"]["collision_m"], serde_json::json!(30.0));
         assert_eq!(v["targets"][0]["id"], serde_json::json!(7));
     }
@@ -807,30 +700,9 @@ mod tests {
             min_grounding_distance_m: Some(42.0),
             ..Default::default()
         };
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         assert_eq!(s.grounded, Some(false));
         assert_eq!(s.min_grounding_distance_m, Some(42.0));
-    }
-
-    #[test]
-    fn thresholds_validate_and_deserialize_with_defaults() {
-        assert!(Thresholds::default().validate().is_ok());
-        let bad = Thresholds {
-            near_miss_m: -1.0,
-            ..Default::default()
-        };
-        assert!(matches!(
-            bad.validate(),
-            Err(ThresholdsValidateError::Invalid {
-                field: "near_miss_m",
-                ..
-            })
-        ));
-        let th: Thresholds = serde_json::from_str(r#"{"collision_m": 4.2}"#).unwrap();
-        assert_eq!(th.collision_m, 4.2);
-        assert_eq!(th.goal_radius_m, 59.15);
-        assert!(serde_json::from_str::<Thresholds>(r#"{"colision_m": 4.2}"#).is_err());
-        assert_eq!(Thresholds::for_own_length(10.0).goal_radius_m, 70.0);
     }
 }
 
@@ -901,6 +773,7 @@ mod grounding_tests {
 
 #[cfg(test)]
 mod colreg_tests {
+    use super::tests::th;
     use super::*;
     use crate::run_data::{OwnSample, TargetTrack, TrackFix};
 
@@ -1002,11 +875,14 @@ mod colreg_tests {
         assert_eq!(c.len(), 1, "{c:?}");
         let e = &c[0];
         assert_eq!(e.id, Some(1));
-        assert_eq!((e.situation, e.role), ("head-on", "give-way"));
+        assert_eq!(
+            (e.situation.as_str(), e.role.as_str()),
+            ("head-on", "give-way")
+        );
         assert_eq!((e.detected_s, e.first_action_s), (20.0, Some(39.0)));
         assert_eq!(e.turn, "starboard");
         assert!((e.max_course_change_deg - 30.0).abs() < 1e-9, "{e:?}");
-        let s = summarize(&run, &Thresholds::default());
+        let s = summarize(&run, &th(), Blocks::empty());
         let target = s.targets.iter().find(|t| t.id == 1).unwrap();
         assert_eq!(e.cpa_m, target.cpa_m);
         assert_eq!(s.colregs, c);
@@ -1034,7 +910,7 @@ mod colreg_tests {
         run.encounters = classified(&run, 1, 17, 0, (5, 2), 20..200, 0..0);
         let e = &colregs(&run).0[0];
         assert_eq!(
-            (e.situation, e.role, e.turn),
+            (e.situation.as_str(), e.role.as_str(), e.turn.as_str()),
             ("crossing-stand-on", "stand-on", "none")
         );
         assert_eq!(e.first_action_s, None);
@@ -1080,7 +956,7 @@ mod colreg_tests {
         let (c, skipped) = colregs(&run);
         assert_eq!(skipped, 2);
         assert_eq!(
-            c.iter().map(|e| e.situation).collect::<Vec<_>>(),
+            c.iter().map(|e| e.situation.as_str()).collect::<Vec<_>>(),
             ["head-on", "crossing-give-way"]
         );
         assert_eq!(c[1].detected_s, 110.0);

@@ -3,15 +3,20 @@
 
 use crate::collect::Collector;
 use crate::controller_stats;
-use crate::log::{LogHeader, LogWriteError, McapLog, PendingMessage, TickOrderer, TopicDef};
-use crate::metrics::{summarize, Thresholds};
+use crate::log::{LogWriteError, McapLog, PendingMessage, TickOrderer, TopicDef};
+use crate::metrics::{summarize, thresholds, Blocks};
 use crate::plots::{plot_states, plot_trajectory_on_chart};
+use fairway_runfiles::records::{
+    logged_nmpc_status, topic, LogHeader, SolveTimeRecord, SOLVE_TIME_SCHEMA, SOLVE_TIME_TOPIC,
+};
+use fairway_runfiles::summary::LogFile;
+use fairway_runfiles::{RunFileError, RUN_LOG, STATES_PLOT, SUMMARY, TIMING_LOG, TRAJECTORY_PLOT};
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::lockstep::LockstepParticipant;
-use fairway_transport::{health::HealthReporter, type_name_of, Bus, BusError, Sub, Wire};
-use fairway_types::services::{self, ServiceSpec, RECORDER_BUFFER};
+use fairway_transport::{health::HealthReporter, type_name_of, Bus, BusError, Sub};
+use fairway_types::services::{self, RECORDER_BUFFER};
 use fairway_types::*;
-use serde::Serialize;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -25,7 +30,10 @@ pub enum RecorderError {
     /// Writing the log.
     #[error(transparent)]
     Log(#[from] LogWriteError),
-    /// Writing summary or plots.
+    /// Writing the summary.
+    #[error(transparent)]
+    Summary(#[from] RunFileError),
+    /// Writing the plots.
     #[error("cannot write {path}: {detail}")]
     Output {
         /// The file.
@@ -35,59 +43,102 @@ pub enum RecorderError {
     },
 }
 
-struct Topic<T: Wire> {
-    sub: Sub<T>,
-    index: usize,
+/// The logged form of a sample: the sample itself, or what the `log with` function of
+/// [`logged_services!`] makes of it.
+macro_rules! logged_form {
+    ($sample:expr) => {
+        $sample
+    };
+    ($sample:expr, $log_with:path) => {
+        &$log_with($sample)
+    };
 }
 
-/// The services the log holds, in canonical order (heartbeats and lockstep acknowledgements are
-/// wall-clock driven and would make the log nondeterministic: they go to the summary instead).
-fn logged_services() -> [ServiceSpec; 17] {
-    [
-        services::CLOCK,
-        services::OWNSHIP_STATE,
-        services::OWNSHIP_APPLIED,
-        services::TRUTH_OWNSHIP,
-        services::TRUTH_DISTURBANCE,
-        services::TRUTH_TARGETS,
-        services::GUIDANCE,
-        services::CONTROL_COMMAND,
-        services::CONTROL_BASELINE,
-        services::DISTURBANCE,
-        services::NMPC_STATUS,
-        services::NMPC_PLAN,
-        services::RADAR,
-        services::AIS,
-        services::TRACKS,
-        services::HAZARDS,
-        services::COLREGS,
-    ]
+/// The table of logged services, one line per service:
+///
+/// `field: WireType = SERVICE [=> collector_method] [, log with function];`
+///
+/// in the order of the log's channels (after the clock, which comes first and is read in
+/// [`run`]: in lockstep through the lockstep participant). `=>` names the [`Collector`] method
+/// (`fn(&mut self, &SampleHeader, &WireType)`) that keeps the sample for the summary and the
+/// plots; `log with` names a `fn(&WireType) -> WireType` that makes the form the log holds when
+/// it must not be the sample as it is. From the table come the channel indices
+/// ([`LogChannel`]), the channel definitions ([`topic_defs`]), the subscriptions and their
+/// drain.
+macro_rules! logged_services {
+    ($($field:ident: $wire:ty = $service:ident $(=> $collect:ident)? $(, log with $log_with:path)?;)*) => {
+        /// Index of each logged service among the log's channels.
+        #[allow(non_camel_case_types)]
+        #[derive(Debug, Clone, Copy)]
+        enum LogChannel {
+            clock,
+            $($field,)*
+        }
+
+        /// The log's channels, in order.
+        fn topic_defs() -> Vec<TopicDef> {
+            vec![
+                TopicDef::new::<ClockTick>(topic(&services::CLOCK), type_name_of::<ClockTick>()),
+                $(TopicDef::new::<$wire>(topic(&services::$service), type_name_of::<$wire>()),)*
+            ]
+        }
+
+        /// The subscriptions to the logged services (all but the clock).
+        struct LoggedSubs {
+            $($field: Sub<$wire>,)*
+        }
+
+        impl LoggedSubs {
+            fn open(bus: &Bus) -> Result<Self, BusError> {
+                Ok(Self {
+                    $($field: bus.subscriber(services::$service, RECORDER_BUFFER)?,)*
+                })
+            }
+
+            /// Queues every waiting sample for the log and hands it to the collector.
+            fn drain(
+                &mut self,
+                orderer: &mut TickOrderer,
+                collector: &mut Collector,
+            ) -> Result<(), BusError> {
+                $(
+                    self.$field.drain(|h, v| {
+                        orderer.push(PendingMessage::encode(
+                            LogChannel::$field as usize,
+                            log_header(h),
+                            h.publisher_role,
+                            h.sim_time_ns,
+                            logged_form!(v $(, $log_with)?),
+                        ));
+                        $(collector.$collect(h, v);)?
+                    })?;
+                )*
+                Ok(())
+            }
+        }
+    };
 }
 
-fn topic_defs() -> Vec<TopicDef> {
-    fn def<T: Wire + Serialize + Default>(spec: ServiceSpec) -> TopicDef {
-        TopicDef::new::<T>(spec.name, type_name_of::<T>())
-    }
-    let s = logged_services();
-    vec![
-        def::<ClockTick>(s[0]),
-        def::<VesselStateSample>(s[1]),
-        def::<AppliedForces>(s[2]),
-        def::<VesselStateSample>(s[3]),
-        def::<TrueDisturbance>(s[4]),
-        def::<TargetShips>(s[5]),
-        def::<GuidanceReference>(s[6]),
-        def::<ControlCommand>(s[7]),
-        def::<ControlCommand>(s[8]),
-        def::<DisturbanceEstimate>(s[9]),
-        def::<NmpcStatus>(s[10]),
-        def::<NmpcPlan>(s[11]),
-        def::<RadarScan>(s[12]),
-        def::<AisReports>(s[13]),
-        def::<TrackList>(s[14]),
-        def::<GroundingPoints>(s[15]),
-        def::<ColregStatus>(s[16]),
-    ]
+// Heartbeats and lockstep acknowledgements are wall-clock driven and would make the log
+// nondeterministic: they stay out (heartbeats go to the summary). The NMPC's solve time is a
+// wall-clock measurement: the log holds the status with it zeroed, `timing.mcap` holds it.
+logged_services! {
+    state: VesselStateSample = OWNSHIP_STATE;
+    applied: AppliedForces = OWNSHIP_APPLIED;
+    truth: VesselStateSample = TRUTH_OWNSHIP => own_truth;
+    disturbance: TrueDisturbance = TRUTH_DISTURBANCE => true_disturbance;
+    targets: TargetShips = TRUTH_TARGETS => targets;
+    guidance: GuidanceReference = GUIDANCE;
+    command: ControlCommand = CONTROL_COMMAND => command;
+    baseline: ControlCommand = CONTROL_BASELINE;
+    estimate: DisturbanceEstimate = DISTURBANCE => estimate;
+    nmpc_status: NmpcStatus = NMPC_STATUS => nmpc_status, log with logged_nmpc_status;
+    nmpc_plan: NmpcPlan = NMPC_PLAN;
+    radar: RadarScan = RADAR;
+    ais: AisReports = AIS;
+    tracks: TrackList = TRACKS => tracks;
+    hazards: GroundingPoints = HAZARDS;
+    colregs: ColregStatus = COLREGS => colregs;
 }
 
 fn log_header(h: &SampleHeader) -> LogHeader {
@@ -95,56 +146,16 @@ fn log_header(h: &SampleHeader) -> LogHeader {
         seq: h.seq,
         tick: h.tick,
         sim_time_s: h.sim_time_ns as f64 * 1e-9,
-        publisher: ProcessRole::from_u32(h.publisher_role).map_or("unknown", ProcessRole::name),
-    }
-}
-
-impl<T: Wire + Serialize> Topic<T> {
-    fn open(bus: &Bus, index: usize) -> Result<Self, BusError> {
-        Ok(Self {
-            sub: bus.subscriber(logged_services()[index], RECORDER_BUFFER)?,
-            index,
-        })
-    }
-
-    fn drain(
-        &mut self,
-        orderer: &mut TickOrderer,
-        mut also: impl FnMut(&SampleHeader, &T),
-    ) -> Result<usize, BusError> {
-        let index = self.index;
-        self.sub.drain(|h, v| {
-            orderer.push(PendingMessage::encode(
-                index,
-                log_header(h),
-                h.publisher_role,
-                h.sim_time_ns,
-                v,
-            ));
-            also(h, v);
-        })
+        publisher: Cow::Borrowed(
+            ProcessRole::from_u32(h.publisher_role).map_or("unknown", ProcessRole::name),
+        ),
     }
 }
 
 /// All subscriptions of the recorder.
 pub struct RecorderPorts {
     bus: Bus,
-    state: Topic<VesselStateSample>,
-    applied: Topic<AppliedForces>,
-    truth: Topic<VesselStateSample>,
-    disturbance: Topic<TrueDisturbance>,
-    targets: Topic<TargetShips>,
-    guidance: Topic<GuidanceReference>,
-    command: Topic<ControlCommand>,
-    baseline: Topic<ControlCommand>,
-    estimate: Topic<DisturbanceEstimate>,
-    nmpc_status: Topic<NmpcStatus>,
-    nmpc_plan: Topic<NmpcPlan>,
-    radar: Topic<RadarScan>,
-    ais: Topic<AisReports>,
-    tracks: Topic<TrackList>,
-    hazards: Topic<GroundingPoints>,
-    colregs: Topic<ColregStatus>,
+    logged: LoggedSubs,
     health: Sub<Heartbeat>,
 }
 
@@ -156,50 +167,14 @@ impl RecorderPorts {
     pub fn open(prefix: &str) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Recorder, prefix)?;
         Ok(Self {
-            state: Topic::open(&bus, 1)?,
-            applied: Topic::open(&bus, 2)?,
-            truth: Topic::open(&bus, 3)?,
-            disturbance: Topic::open(&bus, 4)?,
-            targets: Topic::open(&bus, 5)?,
-            guidance: Topic::open(&bus, 6)?,
-            command: Topic::open(&bus, 7)?,
-            baseline: Topic::open(&bus, 8)?,
-            estimate: Topic::open(&bus, 9)?,
-            nmpc_status: Topic::open(&bus, 10)?,
-            nmpc_plan: Topic::open(&bus, 11)?,
-            radar: Topic::open(&bus, 12)?,
-            ais: Topic::open(&bus, 13)?,
-            tracks: Topic::open(&bus, 14)?,
-            hazards: Topic::open(&bus, 15)?,
-            colregs: Topic::open(&bus, 16)?,
+            logged: LoggedSubs::open(&bus)?,
             health: bus.subscriber(services::HEALTH, RECORDER_BUFFER)?,
             bus,
         })
     }
 
     fn drain_all(&mut self, orderer: &mut TickOrderer, c: &mut Collector) -> Result<(), BusError> {
-        self.state.drain(orderer, |_, _| {})?;
-        self.applied.drain(orderer, |_, _| {})?;
-        self.truth
-            .drain(orderer, |h, v| c.own_truth(h.sim_time_ns, v))?;
-        self.disturbance
-            .drain(orderer, |h, v| c.true_disturbance(h.tick, v))?;
-        self.targets
-            .drain(orderer, |h, v| c.targets(h.sim_time_ns, v))?;
-        self.guidance.drain(orderer, |_, _| {})?;
-        self.command
-            .drain(orderer, |h, v| c.command(h.sim_time_ns, v))?;
-        self.baseline.drain(orderer, |_, _| {})?;
-        self.estimate.drain(orderer, |h, v| c.estimate(h.tick, v))?;
-        self.nmpc_status.drain(orderer, |_, v| c.nmpc.push(*v))?;
-        self.nmpc_plan.drain(orderer, |_, _| {})?;
-        self.radar.drain(orderer, |_, _| {})?;
-        self.ais.drain(orderer, |_, _| {})?;
-        self.tracks
-            .drain(orderer, |h, v| c.tracks(h.sim_time_ns, v))?;
-        self.hazards.drain(orderer, |_, _| {})?;
-        self.colregs
-            .drain(orderer, |h, v| c.colregs(h.sim_time_ns, v))?;
+        self.logged.drain(orderer, c)?;
         self.health.drain(|_, h| c.heartbeat(h))?;
         Ok(())
     }
@@ -210,7 +185,7 @@ fn write_all(log: &mut McapLog, msgs: Vec<PendingMessage>) -> Result<(), LogWrit
 }
 
 /// Records the run until its final tick (or a stop request), then writes `run.mcap`,
-/// `summary.json`, `trajectory.png` and `states.png` into `out_dir`.
+/// `timing.mcap`, `summary.json`, `trajectory.png` and `states.png` into `out_dir`.
 ///
 /// # Errors
 /// [`RecorderError`]; the outputs are still written where possible.
@@ -220,7 +195,7 @@ pub fn run(
     out_dir: &Path,
     stop: &AtomicBool,
 ) -> Result<(), RecorderError> {
-    let mut log = McapLog::create(&out_dir.join("run.mcap"), &topic_defs())?;
+    let mut log = McapLog::create(&out_dir.join(RUN_LOG), &topic_defs())?;
     let mut health = HealthReporter::new(&ports.bus)?;
     let mut collector = Collector::new(scenario);
     let mut orderer = TickOrderer::default();
@@ -251,7 +226,7 @@ pub fn run(
             c.wait(Duration::from_millis(20));
             c.drain(|h, t| {
                 orderer.push(PendingMessage::encode(
-                    0,
+                    LogChannel::clock as usize,
                     log_header(h),
                     h.publisher_role,
                     h.sim_time_ns,
@@ -273,10 +248,10 @@ pub fn run(
                     seq: t.tick,
                     tick: t.tick,
                     sim_time_s: t.sim_time_ns as f64 * 1e-9,
-                    publisher: ProcessRole::Plant.name(),
+                    publisher: Cow::Borrowed(ProcessRole::Plant.name()),
                 };
                 orderer.push(PendingMessage::encode(
-                    0,
+                    LogChannel::clock as usize,
                     header,
                     ProcessRole::Plant as u32,
                     t.sim_time_ns,
@@ -316,16 +291,36 @@ pub fn run(
     ports.drain_all(&mut orderer, &mut collector)?;
     write_all(&mut log, orderer.release_all())?;
     let messages = log.finish()?;
+    let timing_messages = write_timing_log(&out_dir.join(TIMING_LOG), &collector.nmpc)?;
     health.set_state(HealthState::Stopping);
     health.publish_if_due();
-    write_outputs(
-        scenario,
-        collector,
-        wall_time_s,
-        completed,
-        messages,
-        out_dir,
-    )
+    let logs = (
+        LogFile::mcap(RUN_LOG, messages),
+        LogFile::mcap(TIMING_LOG, timing_messages),
+    );
+    write_outputs(scenario, collector, wall_time_s, completed, logs, out_dir)
+}
+
+/// Writes the NMPC's solve times, one message per status on [`SOLVE_TIME_TOPIC`] with the
+/// status's header, in canonical order; returns the number of messages.
+fn write_timing_log(
+    path: &Path,
+    statuses: &[(SampleHeader, NmpcStatus)],
+) -> Result<u64, LogWriteError> {
+    let topic = TopicDef::new::<SolveTimeRecord>(SOLVE_TIME_TOPIC.into(), SOLVE_TIME_SCHEMA);
+    let mut log = McapLog::create(path, &[topic])?;
+    let mut orderer = TickOrderer::default();
+    for (h, s) in statuses {
+        orderer.push(PendingMessage::encode(
+            0,
+            log_header(h),
+            h.publisher_role,
+            h.sim_time_ns,
+            &SolveTimeRecord::of(s),
+        ));
+    }
+    write_all(&mut log, orderer.release_all())?;
+    log.finish()
 }
 
 fn write_outputs(
@@ -333,15 +328,14 @@ fn write_outputs(
     collector: Collector,
     wall_time_s: f64,
     completed: bool,
-    messages: u64,
+    (log, timing_log): (LogFile, LogFile),
     out_dir: &Path,
 ) -> Result<(), RecorderError> {
-    let nmpc =
-        (!collector.nmpc.is_empty()).then(|| fairway_nmpc::summary::summarize(&collector.nmpc));
+    let nmpc = controller_stats::nmpc_summary(collector.nmpc.iter().map(|(_, s)| s));
     let observer =
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
     let track_lists = collector.track_lists.clone();
-    let (mut run, health) = collector.finish(wall_time_s, completed);
+    let (mut run, processes) = collector.finish(wall_time_s, completed);
     let tracking = crate::tracking_stats::tracking_summary(&track_lists, &run.targets);
     let hazards = match fairway_scenario::convert::chart_hazards(scenario) {
         Ok(h) => h,
@@ -361,53 +355,23 @@ fn write_outputs(
             "colregs: {colregs_skipped} classification samples skipped (bad code or time)"
         );
     }
-    let e = &scenario.evaluation;
-    let thresholds = Thresholds {
-        collision_m: e.collision_m,
-        near_miss_m: e.near_miss_m,
-        min_cpa_m: e.min_cpa_m,
-        goal_radius_m: e.goal_radius_m,
+    let messages = log.messages;
+    let blocks = Blocks {
+        log,
+        timing_log,
+        processes,
+        nmpc,
+        observer,
+        tracking,
     };
-    let summary = summarize(&run, &thresholds);
-    let mut json = serde_json::to_value(&summary).unwrap_or_default();
-    if let Some(obj) = json.as_object_mut() {
-        obj.insert(
-            "log".into(),
-            serde_json::json!({ "file": "run.mcap", "format": "mcap", "messages": messages }),
-        );
-        obj.insert(
-            "processes".into(),
-            serde_json::to_value(&health).unwrap_or_default(),
-        );
-        if let Some(n) = nmpc {
-            obj.insert("nmpc".into(), serde_json::to_value(n).unwrap_or_default());
-        }
-        if let Some(t) = tracking {
-            obj.insert(
-                "tracking".into(),
-                serde_json::to_value(t).unwrap_or_default(),
-            );
-        }
-        if let Some(o) = observer {
-            obj.insert(
-                "observer".into(),
-                serde_json::to_value(o).unwrap_or_default(),
-            );
-        }
-    }
-    let path = out_dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&json).unwrap_or_default() + "\n";
-    std::fs::write(&path, text).map_err(|e| RecorderError::Output {
-        path: path.clone(),
-        detail: e.to_string(),
-    })?;
+    summarize(&run, &thresholds(&scenario.evaluation), blocks).write(&out_dir.join(SUMMARY))?;
     let mut first_error = None;
     for (name, result) in [
         (
-            "trajectory.png",
-            plot_trajectory_on_chart(&run, hazards.as_ref(), &out_dir.join("trajectory.png")),
+            TRAJECTORY_PLOT,
+            plot_trajectory_on_chart(&run, hazards.as_ref(), &out_dir.join(TRAJECTORY_PLOT)),
         ),
-        ("states.png", plot_states(&run, &out_dir.join("states.png"))),
+        (STATES_PLOT, plot_states(&run, &out_dir.join(STATES_PLOT))),
     ] {
         if let Err(e) = result {
             tracing::error!("{name}: {e}");
@@ -418,9 +382,8 @@ fn write_outputs(
         }
     }
     tracing::info!(
-        "wrote {} ({} messages), summary.json, plots",
-        out_dir.join("run.mcap").display(),
-        messages
+        "wrote {} ({messages} messages), {TIMING_LOG}, {SUMMARY}, plots",
+        out_dir.join(RUN_LOG).display(),
     );
     first_error.map_or(Ok(()), Err)
 }

@@ -3,25 +3,10 @@
 //! Positions are NED (North, East) in metres in the scenario's frame (UTM 33N for the chart scenarios);
 //! headings are clockwise from North in radians; velocities are body-frame (surge forward, sway starboard).
 //! Samples are expected in non-decreasing time order; [`crate::metrics`] and [`crate::plots`] rely on it.
+//! The own-ship and target samples are the run files' ([`fairway_runfiles::records`]), the
+//! same the offline tools read back from the log.
 
-/// One own-ship truth sample (plant state), NED position and body velocities.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct OwnSample {
-    /// Simulation time \[s\].
-    pub t_s: f64,
-    /// North position \[m\].
-    pub north_m: f64,
-    /// East position \[m\].
-    pub east_m: f64,
-    /// Heading, clockwise from North \[rad\].
-    pub heading_rad: f64,
-    /// Body-frame surge velocity \[m/s\].
-    pub surge_mps: f64,
-    /// Body-frame sway velocity, positive to starboard \[m/s\].
-    pub sway_mps: f64,
-    /// Yaw rate, positive turning to starboard \[rad/s\].
-    pub yaw_rate_radps: f64,
-}
+pub use fairway_runfiles::records::{OwnSample, TargetSample};
 
 /// One reference sample from guidance / the controller.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -34,21 +19,6 @@ pub struct RefSample {
     pub surge_des_mps: f64,
     /// Desired yaw rate \[rad/s\].
     pub yaw_rate_des_radps: f64,
-}
-
-/// One target-ship truth sample, NED position, heading and speed over ground.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct TargetSample {
-    /// Simulation time \[s\].
-    pub t_s: f64,
-    /// North position \[m\].
-    pub north_m: f64,
-    /// East position \[m\].
-    pub east_m: f64,
-    /// Heading, clockwise from North \[rad\].
-    pub heading_rad: f64,
-    /// Speed over ground \[m/s\].
-    pub speed_mps: f64,
 }
 
 /// Everything recorded about one target ship.

@@ -4,48 +4,16 @@
 //! one whose scenario id is the track's MMSI when AIS identified it, else the nearest one at the
 //! list's time. A pair farther apart than [`FALSE_TRACK_M`] counts as a false track and stays out
 //! of the error statistics. Truth velocities are finite differences of the true positions
-//! (the plant's targets report heading, not course).
+//! (the plant's targets report heading, not course). The p95 is nearest rank
+//! ([`fairway_runfiles::stats`]).
 
 use crate::run_data::{TargetSample, TargetTrack};
+use fairway_runfiles::stats::{nearest_rank, sorted_finite};
+use fairway_runfiles::summary::{TargetTracking, TrackingSummary};
 use fairway_types::{TrackList, TrackStatus};
-use serde::Serialize;
 
 /// A track farther than this from every true target is a false track \[m\].
 pub const FALSE_TRACK_M: f64 = 100.0;
-
-/// Tracking quality of one true target.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TargetTracking {
-    /// Scenario id of the target.
-    pub id: u32,
-    /// First time a track of this target was confirmed \[s\] (null if never).
-    pub first_confirmed_s: Option<f64>,
-    /// Position error RMS over its paired track samples \[m\].
-    pub position_rmse_m: Option<f64>,
-    /// Number of paired track samples.
-    pub samples: usize,
-}
-
-/// The `tracking` block.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrackingSummary {
-    /// Track lists received.
-    pub lists: usize,
-    /// Most confirmed or coasting tracks in one list.
-    pub max_tracks: usize,
-    /// Position error RMS over every paired track sample \[m\].
-    pub position_rmse_m: Option<f64>,
-    /// 95th percentile of the position error \[m\].
-    pub position_p95_m: Option<f64>,
-    /// Velocity error RMS \[m/s\].
-    pub velocity_rmse_mps: Option<f64>,
-    /// Track samples farther than 100 m from every true target.
-    pub false_track_samples: usize,
-    /// Tracks refused because the list was full (the tracker's running count, last list).
-    pub overflow_total: u32,
-    /// Per true target.
-    pub targets: Vec<TargetTracking>,
-}
 
 /// True position and velocity of `target` at `t_s`, interpolated between samples.
 fn truth_at(target: &TargetTrack, t_s: f64) -> Option<([f64; 2], [f64; 2])> {
@@ -126,10 +94,7 @@ pub fn tracking_summary(
             per_target[i].1.push(e);
         }
     }
-    let mut sorted = position_errors.clone();
-    sorted.sort_by(f64::total_cmp);
-    let p95 = (!sorted.is_empty())
-        .then(|| sorted[((sorted.len() as f64 * 0.95).ceil() as usize).clamp(1, sorted.len()) - 1]);
+    let p95 = nearest_rank(&sorted_finite(position_errors.iter().copied()), 0.95);
     Some(TrackingSummary {
         lists: lists.len(),
         max_tracks,

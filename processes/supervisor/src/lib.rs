@@ -151,7 +151,7 @@ pub fn prepare_out_dir(plan: &RunPlan, scenario: &Scenario) -> Result<(), Superv
     let logs = plan.out_dir.join("logs");
     std::fs::create_dir_all(&logs).map_err(io(&logs))?;
     // Outputs of an earlier run in the same folder must not pass for this run's.
-    for stale in ["summary.json", "trajectory.png", "states.png", "run.mcap"] {
+    for stale in fairway_runfiles::RECORDER_OUTPUTS {
         let _ = std::fs::remove_file(plan.out_dir.join(stale));
     }
     std::fs::write(&plan.scenario_file, scenario.to_toml()).map_err(io(&plan.scenario_file))?;

@@ -17,7 +17,7 @@ use fairway_nmpc::dump::{OcpDump, SolutionDump};
 use fairway_nmpc::ocp::{OcpInstance, OcpSettings, Trajectory};
 use fairway_nmpc::sim::{Plant, Schedule};
 use fairway_nmpc::solver::{Nmpc, SolveReport};
-use fairway_nmpc::summary::{CountStats, Percentiles};
+use fairway_runfiles::stats::{CountStats, Percentiles};
 use fairway_scenario::nmpc::{NmpcConfig, NmpcFormulation, NmpcMode};
 use serde_json::{json, Value};
 use std::path::PathBuf;
