@@ -1,6 +1,8 @@
 //! End-to-end: the real processes, started by the real supervisor, on shipped scenarios.
 
-use fairway_e2e::{json, out_dir, scenario, supervisor};
+use fairway_e2e::{json, out_dir, run_log, run_ok, scenario, summary, supervisor, timing_log};
+use fairway_runfiles::records::{SolveTimeRecord, SOLVE_TIME_TOPIC};
+use fairway_runfiles::summary::Summary;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Duration;
@@ -20,14 +22,9 @@ fn assert_png(path: &Path) {
     );
 }
 
-/// Messages per topic in an MCAP file.
-fn topic_counts(path: &Path) -> BTreeMap<String, usize> {
-    let bytes = std::fs::read(path).unwrap();
-    let mut counts = BTreeMap::new();
-    for m in mcap::MessageStream::new(&bytes).unwrap() {
-        *counts.entry(m.unwrap().channel.topic.clone()).or_insert(0) += 1;
-    }
-    counts
+/// Messages per topic of the run's `run.mcap`.
+fn topic_counts(out: &Path) -> BTreeMap<String, usize> {
+    run_log(out).topic_counts().unwrap()
 }
 
 fn assert_no_shared_memory_left(out: &Path) {
@@ -38,57 +35,49 @@ fn assert_no_shared_memory_left(out: &Path) {
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
+/// A run of a shipped scenario.
+fn run_scenario(name: &str, file: &str, extra: &[&str]) -> std::path::PathBuf {
+    run_ok(name, &scenario(file), extra)
+}
+
 fn run_smoke(name: &str, extra: &[&str]) -> std::path::PathBuf {
-    let out = out_dir(name);
-    let s = scenario("smoke.toml");
-    let o = out.display().to_string();
-    let mut args = vec!["--scenario", s.as_str(), "--out", o.as_str()];
-    args.extend_from_slice(extra);
-    let result = supervisor(&args);
-    assert!(
-        result.status.success(),
-        "exit {:?}\nstderr:\n{}\nlogs: {}",
-        result.status.code(),
-        String::from_utf8_lossy(&result.stderr),
-        out.join("logs").display()
-    );
-    out
+    run_scenario(name, "smoke.toml", extra)
 }
 
 #[test]
 fn lockstep_run_writes_every_output_of_the_contract() {
     let out = run_smoke("contract", &[]);
-    let s = json(&out.join("summary.json"));
-    assert_eq!(s["scenario"], "smoke");
-    assert_eq!(s["controller"], "pid");
-    assert_eq!(s["clock"], "lockstep");
-    assert_eq!(s["completed"], true);
-    assert!(
-        (s["sim_time_s"].as_f64().unwrap() - 40.0).abs() < 1e-9,
-        "{s}"
+    let s = summary(&out);
+    assert_eq!(
+        (s.scenario.as_str(), s.controller.as_str(), s.clock.as_str()),
+        ("smoke", "pid", "lockstep")
     );
-    assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
-    assert_eq!(s["collision"], false);
+    assert!(s.completed);
+    assert!((s.sim_time_s - 40.0).abs() < 1e-9, "{s:?}");
+    assert!(s.wall_time_s > 0.0);
+    assert!(!s.collision);
     assert!(
-        s["grounded"].is_null() && s["min_grounding_distance_m"].is_null(),
+        s.grounded.is_none() && s.min_grounding_distance_m.is_none(),
         "no chart: null"
     );
-    assert!(s["goal_reached"].is_boolean());
-    assert!(s["min_target_distance_m"].as_f64().unwrap() > 30.0);
-    for k in ["mean_abs", "max_abs", "rms"] {
-        assert!(s["cross_track_error_m"][k].as_f64().unwrap() >= 0.0, "{k}");
-    }
-    let t = &s["targets"][0];
-    assert_eq!(t["id"], 3);
+    assert!(s.min_target_distance_m.unwrap() > 30.0);
+    let x = s.cross_track_error_m;
     assert!(
-        t["cpa_m"].as_f64().is_some() && t["t_cpa_s"].as_f64().is_some(),
-        "{t}"
+        x.mean_abs >= 0.0 && x.max_abs >= x.mean_abs && x.rms >= x.mean_abs,
+        "{x:?}"
+    );
+    let t = &s.targets[0];
+    assert_eq!(t.id, 3);
+    assert!(t.cpa_m.is_some() && t.t_cpa_s.is_some(), "{t:?}");
+    assert!(
+        s.nmpc.is_none() && s.observer.is_none(),
+        "no NMPC, no observer"
     );
     assert_png(&out.join("trajectory.png"));
     assert_png(&out.join("states.png"));
 
     // The log holds every tick of the plant's services and every 10 Hz command.
-    let counts = topic_counts(&out.join("run.mcap"));
+    let counts = topic_counts(&out);
     let ticks = 40 * 50 + 1;
     for topic in [
         "/fairway/clock",
@@ -108,49 +97,72 @@ fn lockstep_run_writes_every_output_of_the_contract() {
     );
     assert_eq!(counts.get("/fairway/guidance"), Some(&400), "{counts:?}");
     assert_eq!(
-        s["log"]["messages"].as_u64().unwrap() as usize,
-        counts.values().sum::<usize>()
+        (s.log.file.as_str(), s.log.messages as usize),
+        ("run.mcap", counts.values().sum::<usize>())
     );
+    // No NMPC, no solve times: the timing log is there, empty.
+    let timing = s.timing_log.as_ref().expect("timing_log");
+    assert_eq!((timing.file.as_str(), timing.messages), ("timing.mcap", 0));
+    assert_eq!(timing_log(&out).topics().unwrap(), [SOLVE_TIME_TOPIC]);
     for p in ["plant", "baseline", "recorder"] {
-        assert!(
-            s["processes"][p]["heartbeats"].as_u64().unwrap() >= 1,
-            "{p}: {s}"
-        );
-        assert_eq!(s["processes"][p]["samples_skipped"], 0);
+        let h = s.processes[p];
+        assert!(h.heartbeats >= 1, "{p}: {s:?}");
+        assert_eq!(h.samples_skipped, 0);
     }
     assert_no_shared_memory_left(&out);
 }
 
+/// The summary without what the wall clock decides: wall time, heartbeats and NMPC solve times.
+fn deterministic_part(mut s: Summary) -> Summary {
+    s.wall_time_s = 0.0;
+    s.processes.clear();
+    if let Some(n) = s.nmpc.as_mut() {
+        n.solve_ms = Default::default();
+    }
+    s
+}
+
 #[test]
 fn lockstep_runs_of_the_same_scenario_write_identical_logs() {
-    let a = run_smoke("det-a", &[]);
-    let b = run_smoke("det-b", &[]);
+    // With the NMPC, the observer, the tracker and guidance on: everything a run logs.
+    let a = run_scenario("det-a", "smoke-nmpc.toml", &[]);
+    let b = run_scenario("det-b", "smoke-nmpc.toml", &[]);
     let log_a = std::fs::read(a.join("run.mcap")).unwrap();
     let log_b = std::fs::read(b.join("run.mcap")).unwrap();
     assert!(log_a.len() > 100_000);
     assert!(log_a == log_b, "run.mcap differs between two lockstep runs");
-    let strip = |mut v: serde_json::Value| {
-        let o = v.as_object_mut().unwrap();
-        o.remove("wall_time_s");
-        o.remove("processes");
-        v
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sa.controller, "nmpc");
+    assert_eq!(deterministic_part(sa), deterministic_part(sb));
+    // The solve times are in the timing log, one per status, with the statuses' headers.
+    let times = |out: &Path| {
+        timing_log(out)
+            .records::<SolveTimeRecord>(SOLVE_TIME_TOPIC)
+            .unwrap()
     };
+    let (ta, tb) = (times(&a), times(&b));
+    assert_eq!(ta.len(), 80, "one solve per 0.5 s of 40 s");
+    assert!(ta.iter().all(|t| t.data.solve_time_ns > 0));
+    let headers = |t: &[fairway_runfiles::records::Logged<SolveTimeRecord>]| {
+        t.iter().map(|r| r.header.clone()).collect::<Vec<_>>()
+    };
+    assert_eq!(headers(&ta), headers(&tb));
     assert_eq!(
-        strip(json(&a.join("summary.json"))),
-        strip(json(&b.join("summary.json")))
+        topic_counts(&a).get("/fairway/nmpc/status"),
+        Some(&ta.len()),
+        "a solve time per logged status"
     );
 }
 
 #[test]
 fn realtime_run_completes_on_a_scaled_clock() {
     let out = run_smoke("realtime", &["--clock", "realtime", "--time-scale", "20"]);
-    let s = json(&out.join("summary.json"));
-    assert_eq!(s["clock"], "realtime");
-    assert_eq!(s["completed"], true);
-    let sim = s["sim_time_s"].as_f64().unwrap();
-    assert!((sim - 40.0).abs() < 1e-6, "{s}");
+    let s = summary(&out);
+    assert_eq!(s.clock, "realtime");
+    assert!(s.completed);
+    assert!((s.sim_time_s - 40.0).abs() < 1e-6, "{s:?}");
     // The controller ran against the wall clock: commands arrived, the boat moved on.
-    let counts = topic_counts(&out.join("run.mcap"));
+    let counts = topic_counts(&out);
     assert!(
         counts.get("/fairway/control/command").copied().unwrap_or(0) > 100,
         "{counts:?}"
@@ -213,27 +225,10 @@ fn interrupt_stops_every_process_and_leaves_nothing_behind() {
     unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
-    let s = json(&out.join("summary.json"));
-    assert_eq!(s["completed"], false, "{s}");
-    assert!(s["sim_time_s"].as_f64().unwrap() > 0.5, "{s}");
+    let s = summary(&out);
+    assert!(!s.completed, "{s:?}");
+    assert!(s.sim_time_s > 0.5, "{s:?}");
     assert_no_shared_memory_left(&out);
-}
-
-/// Every message of a log, by topic, with the NMPC's wall-clock solve times taken out (they are
-/// measurements of the machine, the one thing a lockstep run cannot reproduce).
-fn deterministic_messages(path: &Path) -> Vec<(String, u64, serde_json::Value)> {
-    let bytes = std::fs::read(path).unwrap();
-    mcap::MessageStream::new(&bytes)
-        .unwrap()
-        .map(|m| {
-            let m = m.unwrap();
-            let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
-            if m.channel.topic == "/fairway/nmpc/status" {
-                v.as_object_mut().unwrap().remove("solve_time_ns");
-            }
-            (m.channel.topic.clone(), m.log_time, v)
-        })
-        .collect()
 }
 
 #[test]
@@ -243,21 +238,34 @@ fn nmpc_pipeline_runs_with_observer_guidance_and_fallback_standing_by() {
     let o = out.display().to_string();
     let r = supervisor(&["--scenario", &s, "--out", &o]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let sum = json(&out.join("summary.json"));
-    assert_eq!(sum["controller"], "nmpc");
-    assert_eq!(sum["completed"], true);
-    let nmpc = &sum["nmpc"];
+    let sum = summary(&out);
+    assert_eq!(sum.controller, "nmpc");
+    assert!(sum.completed);
+    let nmpc = sum.nmpc.expect("an nmpc block");
     // One solve per 0.5 s of the 40 s run.
-    assert_eq!(nmpc["solves"], 80, "{sum}");
-    assert_eq!(nmpc["failures"], 0, "{sum}");
-    assert_eq!(nmpc["fallback_steps"], 0, "{sum}");
-    for k in ["p50", "p99", "max"] {
-        assert!(nmpc["solve_ms"][k].as_f64().unwrap() > 0.0, "{k}: {sum}");
-    }
-    let obs = &sum["observer"];
-    assert_eq!(obs["rmse_n"].as_array().unwrap().len(), 3, "{sum}");
-    assert!(obs["samples"].as_u64().unwrap() > 1000, "{sum}");
-    let counts = topic_counts(&out.join("run.mcap"));
+    assert_eq!(
+        (nmpc.solves, nmpc.failures, nmpc.fallback_steps),
+        (80, 0, 0),
+        "{sum:?}"
+    );
+    let ms = nmpc.solve_ms;
+    assert!(
+        0.0 < ms.p50 && ms.p50 <= ms.p99 && ms.p99 <= ms.max,
+        "{sum:?}"
+    );
+    // The summary's solve times are the timing log's, nearest-rank percentiles of them.
+    let times: Vec<f64> = timing_log(&out)
+        .records::<SolveTimeRecord>(SOLVE_TIME_TOPIC)
+        .unwrap()
+        .iter()
+        .map(|t| t.data.solve_time_ns as f64 * 1e-6)
+        .collect();
+    assert_eq!(times.len(), 80);
+    assert_eq!(fairway_runfiles::stats::Percentiles::of(&times), ms);
+    let obs = sum.observer.expect("an observer block");
+    assert!(obs.samples > 1000, "{sum:?}");
+    assert!(obs.rmse_n.iter().all(|e| e.is_finite()), "{sum:?}");
+    let counts = topic_counts(&out);
     for topic in [
         "/fairway/disturbance",
         "/fairway/nmpc/plan",
@@ -270,44 +278,35 @@ fn nmpc_pipeline_runs_with_observer_guidance_and_fallback_standing_by() {
         );
     }
     for p in ["guidance", "observer", "nmpc", "baseline"] {
-        assert!(
-            sum["processes"][p]["heartbeats"].as_u64().unwrap() >= 1,
-            "{p}: {sum}"
-        );
+        assert!(sum.processes[p].heartbeats >= 1, "{p}: {sum:?}");
+    }
+    // The log's statuses carry no wall-clock time: their solve time is zeroed.
+    let log = run_log(&out);
+    let statuses: Vec<serde_json::Value> = log
+        .messages()
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.topic() == "/fairway/nmpc/status")
+        .map(|m| m.json().unwrap())
+        .collect();
+    assert_eq!(statuses.len(), 80);
+    for v in &statuses {
+        assert_eq!(v["solve_time_ns"], 0, "{v}");
+        assert!(v["iterations"].as_u64().unwrap() > 0, "{v}");
     }
     assert_no_shared_memory_left(&out);
 }
 
-#[test]
-fn nmpc_lockstep_runs_are_deterministic_but_for_solve_times() {
-    let run = |name: &str| {
-        let out = out_dir(name);
-        let r = supervisor(&[
-            "--scenario",
-            &scenario("smoke-nmpc.toml"),
-            "--out",
-            &out.display().to_string(),
-        ]);
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        deterministic_messages(&out.join("run.mcap"))
-    };
-    let (a, b) = (run("nmpc-det-a"), run("nmpc-det-b"));
-    assert!(a.len() > 10_000);
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!(x, y);
-    }
-}
-
 /// The summary's `colregs` entry of target `id` with `situation`.
-fn colreg_entry<'a>(s: &'a serde_json::Value, id: u64, situation: &str) -> &'a serde_json::Value {
-    s["colregs"]
-        .as_array()
-        .and_then(|c| {
-            c.iter()
-                .find(|e| e["id"] == id && e["situation"] == situation)
-        })
-        .unwrap_or_else(|| panic!("no {situation} entry for target {id}: {s}"))
+fn colreg_entry<'a>(
+    s: &'a Summary,
+    id: u32,
+    situation: &str,
+) -> &'a fairway_runfiles::summary::ColregSummary {
+    s.colregs
+        .iter()
+        .find(|e| e.id == Some(id) && e.situation == situation)
+        .unwrap_or_else(|| panic!("no {situation} entry for target {id}: {s:?}"))
 }
 
 #[test]
@@ -327,23 +326,20 @@ fn default_scenario_gives_way_to_starboard_among_the_islets_and_reaches_the_goal
         &out.display().to_string(),
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let s = json(&out.join("summary.json"));
-    assert_eq!(s["controller"], "nmpc");
-    assert_eq!(s["collision"], false, "{s}");
-    assert_eq!(s["grounded"], false, "{s}");
-    assert!(
-        s["min_grounding_distance_m"].as_f64().unwrap() > 8.45 / 2.0,
-        "{s}"
-    );
-    assert_eq!(s["goal_reached"], true, "{s}");
-    assert!(s["min_target_distance_m"].as_f64().unwrap() > 50.0, "{s}");
+    let s = summary(&out);
+    assert_eq!(s.controller, "nmpc");
+    assert!(!s.collision, "{s:?}");
+    assert_eq!(s.grounded, Some(false), "{s:?}");
+    assert!(s.min_grounding_distance_m.unwrap() > 8.45 / 2.0, "{s:?}");
+    assert!(s.goal_reached, "{s:?}");
+    assert!(s.min_target_distance_m.unwrap() > 50.0, "{s:?}");
     let e = colreg_entry(&s, 1, "crossing-give-way");
-    assert_eq!(e["role"], "give-way", "{e}");
-    assert_eq!(e["turn"], "starboard", "{e}");
-    assert!(e["first_action_s"].as_f64().is_some(), "{e}");
-    assert_eq!(e["cpa_m"], s["targets"][0]["cpa_m"], "{s}");
+    assert_eq!(e.role, "give-way", "{e:?}");
+    assert_eq!(e.turn, "starboard", "{e:?}");
+    assert!(e.first_action_s.is_some(), "{e:?}");
+    assert_eq!(e.cpa_m, s.targets[0].cpa_m, "{s:?}");
     // Guidance published its classification with every reference.
-    let counts = topic_counts(&out.join("run.mcap"));
+    let counts = topic_counts(&out);
     assert_eq!(
         counts.get("/fairway/guidance/colregs"),
         counts.get("/fairway/guidance"),
@@ -361,13 +357,11 @@ fn anti_grounding_on_the_real_chart_passes_the_islet_at_a_margin() {
         &out.display().to_string(),
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let s = json(&out.join("summary.json"));
-    assert_eq!(s["grounded"], false, "{s}");
-    let margin = s["min_grounding_distance_m"]
-        .as_f64()
-        .expect("a chart gives a number");
+    let s = summary(&out);
+    assert_eq!(s.grounded, Some(false), "{s:?}");
+    let margin = s.min_grounding_distance_m.expect("a chart gives a number");
     // Three boat lengths off the shore at the closest, and past the islet to the goal.
-    assert!(margin > 3.0 * 8.45, "{s}");
-    assert_eq!(s["goal_reached"], true, "{s}");
+    assert!(margin > 3.0 * 8.45, "{s:?}");
+    assert!(s.goal_reached, "{s:?}");
     assert_no_shared_memory_left(&out);
 }

@@ -1,6 +1,8 @@
 //! Helpers for the end-to-end tests: find the release binaries, run the supervisor, read its
-//! outputs.
+//! outputs (the run files through their one reader, `fairway_runfiles`).
 
+use fairway_runfiles::log::RunLog;
+use fairway_runfiles::summary::Summary;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -52,7 +54,43 @@ pub fn supervisor(args: &[&str]) -> Output {
         .expect("cannot start fairway-supervisor")
 }
 
-/// Reads a JSON file.
+/// Runs the supervisor on `scenario_file` into a fresh output folder `name` with the `extra`
+/// flags and returns the folder.
+///
+/// # Panics
+/// When the run does not exit 0 (with its stderr and where its logs are).
+pub fn run_ok(name: &str, scenario_file: &str, extra: &[&str]) -> PathBuf {
+    let out = out_dir(name);
+    let o = out.display().to_string();
+    let mut args = vec!["--scenario", scenario_file, "--out", o.as_str()];
+    args.extend_from_slice(extra);
+    let r = supervisor(&args);
+    assert!(
+        r.status.success(),
+        "exit {:?}\nstderr:\n{}\nlogs: {}",
+        r.status.code(),
+        String::from_utf8_lossy(&r.stderr),
+        out.join("logs").display()
+    );
+    out
+}
+
+/// The run's `summary.json`.
+pub fn summary(out: &Path) -> Summary {
+    Summary::read(&out.join(fairway_runfiles::SUMMARY)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The run's `run.mcap`.
+pub fn run_log(out: &Path) -> RunLog {
+    RunLog::open(&out.join(fairway_runfiles::RUN_LOG)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The run's `timing.mcap`.
+pub fn timing_log(out: &Path) -> RunLog {
+    RunLog::open(&out.join(fairway_runfiles::TIMING_LOG)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Reads a JSON file (the supervisor's `run.json`).
 pub fn json(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))

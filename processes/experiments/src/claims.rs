@@ -293,10 +293,7 @@ fn path_holding(rows: &[RunNumbers], steady: bool) -> Claim {
             if steady {
                 r.summary.as_ref().and(r.cross_track_steady_m)
             } else {
-                r.summary
-                    .as_ref()
-                    .and_then(|s| s.cross_track_error_m)
-                    .map(|x| x.mean_abs)
+                r.summary.as_ref().map(|s| s.cross_track_error_m.mean_abs)
             }
         });
         match value {
@@ -371,7 +368,7 @@ pub fn to_markdown(claims: &[Claim]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::runs::{CrossTrack, TargetCpa};
+    use fairway_runfiles::summary::CrossTrackError;
 
     fn row(scenario: &str, controller: &str) -> RunNumbers {
         let chart = matches!(scenario, "anti-grounding" | "combined-model-error");
@@ -380,24 +377,19 @@ mod tests {
             scenario: scenario.into(),
             controller: controller.into(),
             status: "ok".into(),
-            summary: Some(Summary {
-                scenario: scenario.into(),
-                controller: controller.into(),
-                completed: true,
-                grounded: chart.then_some(false),
-                min_grounding_distance_m: chart.then_some(80.0),
-                targets: if targets {
-                    vec![TargetCpa {
-                        id: 1,
-                        cpa_m: 150.0,
-                        t_cpa_s: 100.0,
-                    }]
+            summary: Some({
+                let mut s = crate::testdata::summary(scenario, controller, false);
+                s.grounded = chart.then_some(false);
+                s.min_grounding_distance_m = chart.then_some(80.0);
+                if targets {
+                    s.targets[0].cpa_m = Some(150.0);
+                    s.targets[0].t_cpa_s = Some(100.0);
                 } else {
-                    vec![]
-                },
-                min_target_distance_m: targets.then_some(150.0),
-                cross_track_error_m: Some(CrossTrack::default()),
-                ..Default::default()
+                    s.targets.clear();
+                }
+                s.min_target_distance_m = targets.then_some(150.0);
+                s.cross_track_error_m = CrossTrackError::default();
+                s
             }),
             speed_plan_mps: Some(7.0),
             min_surge_near_target_mps: targets.then_some(3.5),
@@ -416,11 +408,12 @@ mod tests {
                 let mut r = row(sc.name, c);
                 let xte = [2.0, 8.0, 30.0][k];
                 if let Some(s) = r.summary.as_mut() {
-                    s.cross_track_error_m = Some(CrossTrack {
+                    s.cross_track_error_m = CrossTrackError {
                         mean_abs: xte,
                         max_abs: 3.0 * xte,
                         rms: 1.2 * xte,
-                    });
+                        samples: 100,
+                    };
                 }
                 r.cross_track_steady_m = Some([0.5, 6.0, 25.0][k]);
                 rows.push(r);

@@ -33,18 +33,23 @@ pub mod table;
 
 #[cfg(test)]
 pub(crate) mod testdata {
-    /// A summary as the recorder writes it (trimmed to what matters), with the values given.
+    use fairway_runfiles::summary::Summary;
+
+    /// The run files' example summary (an NMPC run without a chart, one target at 120 m) with
+    /// the values given.
+    pub(crate) fn summary(scenario: &str, controller: &str, collision: bool) -> Summary {
+        let mut s = Summary::example();
+        s.scenario = scenario.into();
+        s.controller = controller.into();
+        s.collision = collision;
+        s.targets[0].collision = collision;
+        s
+    }
+
+    /// [`summary`] as the recorder writes it.
     pub(crate) fn sample_summary(scenario: &str, controller: &str, collision: bool) -> String {
-        serde_json::json!({
-            "scenario": scenario, "controller": controller, "clock": "lockstep",
-            "sim_time_s": 100.0, "wall_time_s": 1.5, "completed": true,
-            "collision": collision, "grounded": null, "min_grounding_distance_m": null,
-            "goal_reached": true, "time_to_goal_s": 90.5, "min_target_distance_m": 120.0,
-            "cross_track_error_m": {"mean_abs": 3.0, "max_abs": 9.0, "rms": 4.0, "samples": 10},
-            "targets": [{"id": 1, "cpa_m": 120.0, "t_cpa_s": 50.0, "near_miss": false, "cpa_below_min": false}],
-            "nmpc": {"solve_ms": {"p50": 0.7, "p99": 1.3, "max": 2.0}, "solves": 200, "failures": 1, "fallback_steps": 0},
-            "a_key_from_the_future": [1, 2, 3]
-        })
-        .to_string()
+        summary(scenario, controller, collision)
+            .to_json_pretty()
+            .unwrap()
     }
 }

@@ -169,21 +169,17 @@ pub fn metrics_table(runs: &[AnalysedRun]) -> String {
                 } else {
                     s.targets
                         .iter()
-                        .map(|t| format!("TS{} {} m @ {} s", t.id, f1(t.cpa_m), f1(t.t_cpa_s)))
+                        .map(|t| format!("TS{} {} m @ {} s", t.id, opt1(t.cpa_m), opt1(t.t_cpa_s)))
                         .collect::<Vec<_>>()
                         .join("<br>")
                 };
-                let xte = s
-                    .cross_track_error_m
-                    .map(|x| {
-                        format!(
-                            "{} / {} / {}",
-                            f1(x.mean_abs),
-                            f1(x.max_abs),
-                            opt1(d.and_then(|d| d.cross_track_steady_m))
-                        )
-                    })
-                    .unwrap_or_else(|| "-".into());
+                let x = &s.cross_track_error_m;
+                let xte = format!(
+                    "{} / {} / {}",
+                    f1(x.mean_abs),
+                    f1(x.max_abs),
+                    opt1(d.and_then(|d| d.cross_track_steady_m))
+                );
                 let solve = s
                     .nmpc
                     .map(|n| {
@@ -246,7 +242,7 @@ fn disturbance_table(runs: &[AnalysedRun]) -> String {
         let a = find(runs, DISTURBANCE_SCENARIO, c);
         let x = a
             .and_then(|a| a.record.summary())
-            .and_then(|s| s.cross_track_error_m);
+            .map(|s| s.cross_track_error_m);
         let _ = writeln!(
             out,
             "| {c} | {} | {} | {} | {} | {} |",
@@ -491,15 +487,16 @@ fn snapshot_figure(a: &AnalysedRun, charts: &mut ChartCache, dir: &Path, figs: &
     let (Some(s), Some(f), Some(sum)) = (&a.series, &a.facts, a.record.summary()) else {
         return;
     };
-    let Some(first) = sum
+    let Some((first_id, _, t_cpa_s)) = sum
         .targets
         .iter()
-        .min_by(|x, y| x.cpa_m.total_cmp(&y.cpa_m))
+        .filter_map(|t| Some((t.id, t.cpa_m?, t.t_cpa_s?)))
+        .min_by(|x, y| x.1.total_cmp(&y.1))
     else {
         return;
     };
     let t_end = s.own.last().map_or(0.0, |o| o.t_s);
-    let times: Vec<f64> = [first.t_cpa_s - 60.0, first.t_cpa_s, first.t_cpa_s + 60.0]
+    let times: Vec<f64> = [t_cpa_s - 60.0, t_cpa_s, t_cpa_s + 60.0]
         .iter()
         .map(|t| t.clamp(0.0, t_end))
         .collect();
@@ -554,7 +551,7 @@ fn snapshot_figure(a: &AnalysedRun, charts: &mut ChartCache, dir: &Path, figs: &
         origin,
         (1500, 560),
     );
-    figs.add(dir, name, format!("Three snapshots of {} with {}: 60 s before the closest approach to TS {}, at it ({:.0} s) and 60 s after; dashed: the planned path, brown: land.", scenario_label(sc), a.record.controller, first.id, first.t_cpa_s), r);
+    figs.add(dir, name, format!("Three snapshots of {} with {}: 60 s before the closest approach to TS {}, at it ({:.0} s) and 60 s after; dashed: the planned path, brown: land.", scenario_label(sc), a.record.controller, first_id, t_cpa_s), r);
 }
 
 fn disturbance_figure(runs: &[AnalysedRun], dir: &Path, figs: &mut Figures) {

@@ -1,10 +1,12 @@
 //! Finished runs on disk: a run folder as the supervisor writes it (`summary.json`, `run.json`,
 //! `scenario.toml`, `run.mcap`), read into typed records.
 //!
+//! The summary is the run files' [`Summary`], read through its one definition.
+//!
 //! A run that failed or is missing is a record too ([`RunStatus::Failed`], [`RunStatus::Missing`])
 //! with the reason, so a report or a merged table shows it instead of dropping it.
 
-use serde::Deserialize;
+pub use fairway_runfiles::summary::Summary;
 use std::path::{Path, PathBuf};
 
 /// A file of a run could not be read or parsed.
@@ -18,7 +20,7 @@ pub enum RunReadError {
         /// The I/O error.
         detail: String,
     },
-    /// The file is not the JSON expected.
+    /// The file is not what was expected.
     #[error("{file}: {detail}")]
     Parse {
         /// The file.
@@ -26,144 +28,6 @@ pub enum RunReadError {
         /// What was wrong, with line and column.
         detail: String,
     },
-}
-
-/// Cross-track error statistics of a summary \[m\].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct CrossTrack {
-    /// Mean of the absolute error \[m\].
-    pub mean_abs: f64,
-    /// Largest absolute error \[m\].
-    pub max_abs: f64,
-    /// Root mean square \[m\].
-    pub rms: f64,
-}
-
-/// Realised closest approach to one target.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct TargetCpa {
-    /// Target id.
-    pub id: u32,
-    /// Closest approach \[m\].
-    pub cpa_m: f64,
-    /// Time of the closest approach \[s\].
-    pub t_cpa_s: f64,
-}
-
-/// NMPC solve times \[ms\].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct SolveMs {
-    /// Median \[ms\].
-    pub p50: f64,
-    /// 99th percentile \[ms\].
-    pub p99: f64,
-    /// Largest \[ms\].
-    #[serde(default)]
-    pub max: f64,
-}
-
-/// NMPC statistics of a summary.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct NmpcStats {
-    /// Solve times.
-    pub solve_ms: SolveMs,
-    /// Solves.
-    #[serde(default)]
-    pub solves: u64,
-    /// Failed solves.
-    #[serde(default)]
-    pub failures: u64,
-    /// Steps the baseline was in charge.
-    #[serde(default)]
-    pub fallback_steps: u64,
-}
-
-/// Observer error against the true disturbance (surge N, sway N, yaw N m).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-pub struct ObserverStats {
-    /// RMS error per axis.
-    pub rmse_n: [f64; 3],
-    /// Largest absolute error per axis.
-    pub max_abs_n: [f64; 3],
-}
-
-/// The keys of `summary.json` the experiments use. Unknown keys are ignored: the recorder only
-/// ever adds keys.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-pub struct Summary {
-    /// Scenario name.
-    pub scenario: String,
-    /// Controller in charge.
-    pub controller: String,
-    /// Simulated time reached \[s\].
-    pub sim_time_s: f64,
-    /// Wall time, first to last tick \[s\].
-    #[serde(default)]
-    pub wall_time_s: f64,
-    /// Ran to its duration.
-    pub completed: bool,
-    /// A target centre came within the collision line.
-    pub collision: bool,
-    /// Grounded; `None` without a chart.
-    #[serde(default)]
-    pub grounded: Option<bool>,
-    /// Closest approach to a hazard \[m\]; `None` without a chart.
-    #[serde(default)]
-    pub min_grounding_distance_m: Option<f64>,
-    /// Reached the goal.
-    #[serde(default)]
-    pub goal_reached: bool,
-    /// Time the goal was reached \[s\].
-    #[serde(default)]
-    pub time_to_goal_s: Option<f64>,
-    /// Closest approach to any target \[m\]; `None` without targets.
-    #[serde(default)]
-    pub min_target_distance_m: Option<f64>,
-    /// Cross-track error.
-    #[serde(default)]
-    pub cross_track_error_m: Option<CrossTrack>,
-    /// Closest approach per target.
-    #[serde(default)]
-    pub targets: Vec<TargetCpa>,
-    /// NMPC statistics (NMPC runs only).
-    #[serde(default)]
-    pub nmpc: Option<NmpcStats>,
-    /// Observer statistics (when the observer ran and the truth is known).
-    #[serde(default)]
-    pub observer: Option<ObserverStats>,
-}
-
-impl Summary {
-    /// Reads `path`.
-    ///
-    /// # Errors
-    /// [`RunReadError`] naming the file.
-    pub fn read(path: &Path) -> Result<Self, RunReadError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RunReadError::Read {
-            file: path.to_path_buf(),
-            detail: e.to_string(),
-        })?;
-        Self::parse(&text, path)
-    }
-
-    /// Parses the text of `file`.
-    ///
-    /// # Errors
-    /// [`RunReadError::Parse`] naming `file`.
-    pub fn parse(text: &str, file: &Path) -> Result<Self, RunReadError> {
-        serde_json::from_str(text).map_err(|e| RunReadError::Parse {
-            file: file.to_path_buf(),
-            detail: e.to_string(),
-        })
-    }
-
-    /// The smallest realised CPA over the targets \[m\].
-    pub fn min_cpa_m(&self) -> Option<f64> {
-        self.targets
-            .iter()
-            .map(|t| t.cpa_m)
-            .fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.min(c))))
-    }
 }
 
 /// What became of a run.
@@ -239,7 +103,7 @@ pub fn read_run(dir: &Path, scenario: &str, controller: &str) -> RunRecord {
         RunStatus::Missing
     } else {
         let failure = exit_code_failure(dir).or_else(|| run_json_failure(dir));
-        match (Summary::read(&dir.join("summary.json")), failure) {
+        match (Summary::read(&dir.join(fairway_runfiles::SUMMARY)), failure) {
             (Ok(s), None) => RunStatus::Ok(Box::new(s)),
             (Ok(_), Some(why)) => RunStatus::Failed(why),
             (Err(e), Some(why)) => RunStatus::Failed(format!("{why}; {e}")),
@@ -373,21 +237,19 @@ mod tests {
     }
 
     #[test]
-    fn summary_parses_and_ignores_unknown_keys() {
-        let s = Summary::parse(&sample_summary("a", "pid", true), Path::new("x.json")).unwrap();
+    fn a_run_folder_reads_its_summary_through_the_contract() {
+        let root = temp("summary");
+        let dir = root.join("a-pid");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("summary.json"), sample_summary("a", "pid", true)).unwrap();
+        let r = read_run(&dir, "", "");
+        let s = r.summary().expect("a summary");
         assert!(s.collision);
-        assert_eq!(s.targets[0].cpa_m, 120.0);
+        assert_eq!(s.targets[0].cpa_m, Some(120.0));
         assert_eq!(s.nmpc.unwrap().solve_ms.p99, 1.3);
         assert_eq!(s.grounded, None);
-        assert_eq!(s.min_cpa_m(), Some(120.0));
-    }
-
-    #[test]
-    fn broken_summary_names_the_file() {
-        let e = Summary::parse("{\"scenario\": 3", Path::new("runs/x/summary.json")).unwrap_err();
-        assert!(e.to_string().starts_with("runs/x/summary.json: "), "{e}");
-        let e = Summary::parse("{\"scenario\": \"a\"}", Path::new("y.json")).unwrap_err();
-        assert!(e.to_string().contains("controller"), "{e}");
+        assert_eq!((r.scenario.as_str(), r.controller.as_str()), ("a", "pid"));
+        let _ = std::fs::remove_dir_all(root);
     }
 
     #[test]

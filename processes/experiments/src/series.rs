@@ -1,8 +1,8 @@
 //! Time series of a run, read from its `run.mcap`, and what the report derives from them.
 //!
-//! The log holds one channel per service with JSON messages (see the recorder's `log` module);
-//! only the channels below are decoded, and each is thinned to one sample per
-//! [`SAMPLE_INTERVAL_S`] (the plant publishes at 50 Hz; the figures and the checks need far less):
+//! The log is read with the run files' reader ([`fairway_runfiles::log`]); only the channels
+//! below are decoded, each thinned to one sample per [`SAMPLE_INTERVAL_S`] (the plant publishes
+//! at 50 Hz; the figures and the checks need far less):
 //!
 //! | topic | used for |
 //! |---|---|
@@ -12,77 +12,22 @@
 //! | `/fairway/disturbance` | the observer's estimate `tau_hat` and its health |
 //! | `/fairway/guidance` | the surge the guidance asks for (NMPC runs only) |
 
-use serde::Deserialize;
+use fairway_runfiles::log::RunLog;
+use fairway_runfiles::records::topic;
+pub use fairway_runfiles::records::{ForceSample, OwnSample, TargetSample};
+use fairway_runfiles::RunFileError;
+use fairway_types::{
+    services, DisturbanceEstimate, GuidanceReference, TargetShips, TrueDisturbance,
+    VesselStateSample,
+};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Interval the series are thinned to \[s\].
 pub const SAMPLE_INTERVAL_S: f64 = 0.1;
 
 /// Interval of the distance-to-land series \[s\] (each point is a chart query).
 pub const LAND_INTERVAL_S: f64 = 1.0;
-
-/// The log could not be read.
-#[derive(Debug, thiserror::Error)]
-pub enum SeriesReadError {
-    /// The file is missing or unreadable.
-    #[error("{file}: cannot read: {detail}")]
-    Read {
-        /// The file.
-        file: PathBuf,
-        /// The cause.
-        detail: String,
-    },
-    /// The file is not a valid MCAP log of the expected messages.
-    #[error("{file}: {detail}")]
-    Format {
-        /// The file.
-        file: PathBuf,
-        /// What was wrong.
-        detail: String,
-    },
-}
-
-/// Own-ship state at one time (NED position, body velocities).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct OwnSample {
-    /// Simulated time \[s\].
-    pub t_s: f64,
-    /// North \[m\].
-    pub north_m: f64,
-    /// East \[m\].
-    pub east_m: f64,
-    /// Heading \[rad\].
-    pub heading_rad: f64,
-    /// Surge u \[m/s\].
-    pub surge_mps: f64,
-    /// Sway v \[m/s\].
-    pub sway_mps: f64,
-    /// Yaw rate r \[rad/s\].
-    pub yaw_rate_radps: f64,
-}
-
-/// A target's position at one time (NED).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct TargetSample {
-    /// Simulated time \[s\].
-    pub t_s: f64,
-    /// North \[m\].
-    pub north_m: f64,
-    /// East \[m\].
-    pub east_m: f64,
-}
-
-/// A body-frame force at one time: surge \[N\], sway \[N\], yaw \[N m\].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ForceSample {
-    /// Simulated time \[s\].
-    pub t_s: f64,
-    /// Surge \[N\], sway \[N\], yaw \[N m\].
-    pub force: [f64; 3],
-    /// Whether the estimate was healthy (always true for the truth).
-    pub healthy: bool,
-}
 
 /// The series of one run.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -99,150 +44,66 @@ pub struct RunSeries {
     pub surge_des: Vec<(f64, f64)>,
 }
 
-#[derive(Deserialize)]
-struct Header {
-    sim_time_s: f64,
-}
-
-#[derive(Deserialize)]
-struct Vessel {
-    header: Header,
-    north_m: f64,
-    east_m: f64,
-    heading_rad: f64,
-    surge_mps: f64,
-    sway_mps: f64,
-    yaw_rate_radps: f64,
-}
-
-#[derive(Deserialize)]
-struct Ship {
-    id: u32,
-    north_m: f64,
-    east_m: f64,
-}
-
-#[derive(Deserialize)]
-struct Ships {
-    header: Header,
-    count: u32,
-    ships: Vec<Ship>,
-}
-
-#[derive(Deserialize)]
-struct Force {
-    surge_n: f64,
-    sway_n: f64,
-    yaw_nm: f64,
-}
-
-impl Force {
-    fn array(&self) -> [f64; 3] {
-        [self.surge_n, self.sway_n, self.yaw_nm]
-    }
-}
-
-#[derive(Deserialize)]
-struct TrueDisturbance {
-    header: Header,
-    total_equivalent: Force,
-}
-
-#[derive(Deserialize)]
-struct Estimate {
-    header: Header,
-    tau_hat: Force,
-    healthy: u32,
-}
-
-#[derive(Deserialize)]
-struct Guidance {
-    header: Header,
-    surge_des_mps: f64,
-}
-
-const TOPICS: [&str; 5] = [
-    "/fairway/truth/ownship",
-    "/fairway/truth/targets",
-    "/fairway/truth/disturbance",
-    "/fairway/disturbance",
-    "/fairway/guidance",
-];
-
 impl RunSeries {
     /// Reads the series from the MCAP log at `path`.
     ///
     /// # Errors
-    /// [`SeriesReadError`] naming the file.
-    pub fn read(path: &Path) -> Result<Self, SeriesReadError> {
-        let bytes = std::fs::read(path).map_err(|e| SeriesReadError::Read {
-            file: path.to_path_buf(),
-            detail: e.to_string(),
-        })?;
-        Self::from_mcap(&bytes).map_err(|detail| SeriesReadError::Format {
-            file: path.to_path_buf(),
-            detail,
-        })
+    /// [`RunFileError`] naming the file.
+    pub fn read(path: &Path) -> Result<Self, RunFileError> {
+        Self::from_log(&RunLog::open(path)?)
     }
 
-    /// Decodes an MCAP log held in memory; the error says what was wrong.
-    pub fn from_mcap(bytes: &[u8]) -> Result<Self, String> {
-        let stream = mcap::MessageStream::new(bytes).map_err(|e| format!("not MCAP: {e}"))?;
+    /// The series of a log.
+    ///
+    /// # Errors
+    /// [`RunFileError::Format`] naming the file (and the topic and time of a bad message).
+    pub fn from_log(log: &RunLog) -> Result<Self, RunFileError> {
+        let topics = [
+            services::TRUTH_OWNSHIP,
+            services::TRUTH_TARGETS,
+            services::TRUTH_DISTURBANCE,
+            services::DISTURBANCE,
+            services::GUIDANCE,
+        ]
+        .map(|s| topic(&s));
         let mut s = RunSeries::default();
-        let mut last = [f64::NEG_INFINITY; TOPICS.len()];
-        for m in stream {
-            let m = m.map_err(|e| format!("bad MCAP record: {e}"))?;
-            let Some(k) = TOPICS.iter().position(|t| *t == m.channel.topic) else {
+        let mut last = [f64::NEG_INFINITY; 5];
+        for m in log.messages()? {
+            let m = m?;
+            let Some(k) = topics.iter().position(|t| t == m.topic()) else {
                 continue;
             };
-            let t_s = m.log_time as f64 * 1e-9;
+            let t_s = m.log_time_ns as f64 * 1e-9;
             if t_s < last[k] + SAMPLE_INTERVAL_S - 1e-6 {
                 continue;
             }
             last[k] = t_s;
-            let bad = |e: serde_json::Error| format!("{}: message at {t_s} s: {e}", TOPICS[k]);
             match k {
                 0 => {
-                    let v: Vessel = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.own.push(OwnSample {
-                        t_s: v.header.sim_time_s,
-                        north_m: v.north_m,
-                        east_m: v.east_m,
-                        heading_rad: v.heading_rad,
-                        surge_mps: v.surge_mps,
-                        sway_mps: v.sway_mps,
-                        yaw_rate_radps: v.yaw_rate_radps,
-                    });
+                    let v = m.record::<VesselStateSample>()?;
+                    s.own.push(OwnSample::of(v.header.sim_time_s, &v.data));
                 }
                 1 => {
-                    let v: Ships = serde_json::from_slice(&m.data).map_err(bad)?;
-                    for ship in v.ships.iter().take(v.count as usize) {
-                        s.targets.entry(ship.id).or_default().push(TargetSample {
-                            t_s: v.header.sim_time_s,
-                            north_m: ship.north_m,
-                            east_m: ship.east_m,
-                        });
+                    let v = m.record::<TargetShips>()?;
+                    for ship in v.data.valid() {
+                        let sample = TargetSample::of(v.header.sim_time_s, ship);
+                        s.targets.entry(ship.id).or_default().push(sample);
                     }
                 }
                 2 => {
-                    let v: TrueDisturbance = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.disturbance_true.push(ForceSample {
-                        t_s: v.header.sim_time_s,
-                        force: v.total_equivalent.array(),
-                        healthy: true,
-                    });
+                    let v = m.record::<TrueDisturbance>()?;
+                    let sample = ForceSample::truth(v.header.sim_time_s, &v.data);
+                    s.disturbance_true.push(sample);
                 }
                 3 => {
-                    let v: Estimate = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.disturbance_hat.push(ForceSample {
-                        t_s: v.header.sim_time_s,
-                        force: v.tau_hat.array(),
-                        healthy: v.healthy != 0,
-                    });
+                    let v = m.record::<DisturbanceEstimate>()?;
+                    let sample = ForceSample::estimate(v.header.sim_time_s, &v.data);
+                    s.disturbance_hat.push(sample);
                 }
                 _ => {
-                    let v: Guidance = serde_json::from_slice(&m.data).map_err(bad)?;
-                    s.surge_des.push((v.header.sim_time_s, v.surge_des_mps));
+                    let v = m.record::<GuidanceReference>()?;
+                    s.surge_des
+                        .push((v.header.sim_time_s, v.data.surge_des_mps));
                 }
             }
         }
@@ -512,6 +373,7 @@ mod tests {
                 t_s: t,
                 north_m: 700.0,
                 east_m: 0.0,
+                ..Default::default()
             });
         }
         let facts = ScenarioFacts {
@@ -572,7 +434,8 @@ mod tests {
 
     #[test]
     fn garbage_is_an_error_not_a_panic() {
-        assert!(RunSeries::from_mcap(b"not an mcap file").is_err());
+        let log = RunLog::from_bytes(b"not an mcap file".to_vec(), Path::new("x.mcap"));
+        assert!(RunSeries::from_log(&log).is_err());
         let e = RunSeries::read(Path::new("/nonexistent/run.mcap")).unwrap_err();
         assert!(e.to_string().starts_with("/nonexistent/run.mcap"));
     }

@@ -74,15 +74,15 @@ const COLUMNS: [Column; 19] = [
     },
     Column {
         name: "xte_mean_abs_m",
-        cell: |s| opt(s.cross_track_error_m.map(|x| x.mean_abs)),
+        cell: |s| num(s.cross_track_error_m.mean_abs),
     },
     Column {
         name: "xte_max_abs_m",
-        cell: |s| opt(s.cross_track_error_m.map(|x| x.max_abs)),
+        cell: |s| num(s.cross_track_error_m.max_abs),
     },
     Column {
         name: "xte_rms_m",
-        cell: |s| opt(s.cross_track_error_m.map(|x| x.rms)),
+        cell: |s| num(s.cross_track_error_m.rms),
     },
     Column {
         name: "nmpc_solve_p50_ms",

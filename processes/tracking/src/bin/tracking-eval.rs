@@ -5,7 +5,7 @@
 //! LOS + PID (no collision avoidance: the point is the tracker, not the manoeuvre), feeds every
 //! scan and report to the tracker as the process would, and at every publication (`[tracking]
 //! rate_hz`) compares the track of each target (by MMSI, else the nearest confirmed one within
-//! 100 m) with its true state. It reports position and velocity errors (RMSE, p50, p95) per
+//! 100 m) with its true state. It reports position and velocity errors (RMSE, p50, p95; nearest rank) per
 //! target and pooled, the time from first being in a sensor's range to a confirmed track, and
 //! the wall time of the tracker's updates; then the AIS decoder's throughput on the real logs
 //! in `../shared/data/ais`.
@@ -20,6 +20,7 @@ use fairway_charts::UtmZone;
 use fairway_model::params::VesselParams;
 use fairway_model::pid::FlshController;
 use fairway_plant::PlantSim;
+use fairway_runfiles::stats::{nearest_rank, sorted_finite};
 use fairway_scenario::{convert, Scenario};
 use fairway_tracking::nmea::AisDecoder;
 use fairway_tracking::tracker::{Tracker, TrackerParams};
@@ -54,12 +55,13 @@ struct Percentiles {
     max: f64,
 }
 
-fn percentiles(mut v: Vec<f64>) -> Percentiles {
+/// RMS and nearest-rank percentiles (the summary's definition, `fairway_runfiles::stats`).
+fn percentiles(v: Vec<f64>) -> Percentiles {
+    let v = sorted_finite(v);
     if v.is_empty() {
         return Percentiles::default();
     }
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    let at = |q: f64| nearest_rank(&v, q).unwrap_or(0.0);
     Percentiles {
         n: v.len(),
         rmse: (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt(),
