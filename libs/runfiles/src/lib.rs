@@ -21,7 +21,6 @@
 //! }
 //! ```
 
-
 pub mod log;
 pub mod records;
 pub mod stats;
