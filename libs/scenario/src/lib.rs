@@ -12,11 +12,15 @@
 
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod convert;
 pub mod nmpc;
 pub mod observer;
 pub mod sensors;
 
+pub use check::InvalidValue;
+
+use check::{first_error, Range};
 use fairway_types::MAX_TARGETS;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -65,6 +69,45 @@ fn key_part(key: &str) -> String {
     } else {
         format!("key `{key}`: ")
     }
+}
+
+/// Positions are within this distance of the origin on each axis \[m\] (UTM northings reach
+/// 1e7 m). `is_finite` lets 1e300 through, whose squares in every distance and CPA are infinite.
+pub const POSITION_LIMIT_M: f64 = 2e7;
+
+/// The slowest rate any process may be given \[Hz\] (one step per 100 s of simulated time): a
+/// realtime process sleeps `1 / (rate * time_scale)` wall seconds, which must stay a duration.
+pub const MIN_RATE_HZ: f64 = 0.01;
+
+/// Fastest speed of a ship in a scenario \[m/s\] (the Telemetron's top speed is about 10).
+pub const MAX_SPEED_MPS: f64 = 15.0;
+
+/// Slowest and fastest realtime clock, simulated seconds per wall second.
+pub const TIME_SCALE_RANGE: Range<f64> = Range::at_least(1e-3).at_most(1e4);
+
+fn position() -> Range<f64> {
+    Range::at_least(-POSITION_LIMIT_M).at_most(POSITION_LIMIT_M)
+}
+
+/// Headings and directions \[deg\]: one turn either way.
+fn angle_deg() -> Range<f64> {
+    Range::at_least(-360.0).at_most(360.0)
+}
+
+fn speed() -> Range<f64> {
+    Range::at_least(0.0).at_most(MAX_SPEED_MPS)
+}
+
+/// The rate of a process that runs on plant ticks: at least [`MIN_RATE_HZ`], at most the plant's.
+pub(crate) fn process_rate(
+    key: &str,
+    rate_hz: f64,
+    plant_rate_hz: f64,
+) -> Result<(), InvalidValue> {
+    Range::at_least(MIN_RATE_HZ)
+        .at_most(plant_rate_hz)
+        .check(key, rate_hz)
+        .map_err(|e| e.because("at most clock.plant_rate_hz"))
 }
 
 /// The whole scenario.
@@ -124,17 +167,6 @@ pub struct Scenario {
     pub tracking: sensors::TrackingConfig,
 }
 
-/// A value of a sub-section is out of range: `key` is relative to the section.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InvalidValue {
-    /// Key inside the section (e.g. `horizon`).
-    pub key: String,
-    /// What a valid value looks like.
-    pub expected: String,
-    /// What the file holds.
-    pub found: String,
-}
-
 /// Clock mode.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]
@@ -177,6 +209,23 @@ impl Default for ClockConfig {
             plant_rate_hz: 50.0,
             stall_timeout_s: 30.0,
         }
+    }
+}
+
+impl ClockConfig {
+    /// Checks ranges; keys relative to `[clock]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`]: `time_scale` in [`TIME_SCALE_RANGE`], `plant_rate_hz` in \[1, 1000\],
+    /// `stall_timeout_s` in \[1, 3600\] (below a second a process starting up counts as stalled).
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        TIME_SCALE_RANGE.check("time_scale", self.time_scale)?;
+        Range::at_least(1.0)
+            .at_most(1000.0)
+            .check("plant_rate_hz", self.plant_rate_hz)?;
+        Range::at_least(1.0)
+            .at_most(3600.0)
+            .check("stall_timeout_s", self.stall_timeout_s)
     }
 }
 
@@ -243,6 +292,26 @@ impl Default for ControllerConfig {
     }
 }
 
+impl ControllerConfig {
+    /// Checks ranges; keys relative to `[controller]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`]: `rate_hz` in \[[`MIN_RATE_HZ`], `plant_rate_hz`\], gains in \[0, 1000\],
+    /// `model_scale` in \[0.5, 2\].
+    pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
+        first_error([
+            ("", process_rate("rate_hz", self.rate_hz, plant_rate_hz)),
+            ("pid", self.pid.validate()),
+            (
+                "",
+                Range::at_least(0.5)
+                    .at_most(2.0)
+                    .check("model_scale", self.model_scale),
+            ),
+        ])
+    }
+}
+
 /// `[controller.pid]`: colav-simulator's surge-heading gains (method.md section 5).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -271,6 +340,21 @@ impl Default for PidGains {
     }
 }
 
+impl PidGains {
+    /// Every gain in \[0, 1000\]; keys relative to `[controller.pid]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first gain out of range.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        let gain = Range::at_least(0.0).at_most(1e3);
+        gain.check("kp_surge", self.kp_surge)?;
+        gain.check("ki_surge", self.ki_surge)?;
+        gain.check("kp_heading", self.kp_heading)?;
+        gain.check("kd_heading", self.kd_heading)?;
+        gain.check("ki_heading", self.ki_heading)
+    }
+}
+
 /// `[los]`: line-of-sight path following (method.md section 2).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -293,6 +377,28 @@ impl Default for LosConfig {
             acceptance_radius_m: 15.0,
             pass_angle_deg: 80.0,
         }
+    }
+}
+
+impl LosConfig {
+    /// Checks ranges; keys relative to `[los]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`]: `lookahead_m` in \[1, 1e4\] (K_p = 1 / Delta), `integral_gain` in
+    /// \[0, 1\], `acceptance_radius_m` in \[0, 1e4\], `pass_angle_deg` in (0, 180\].
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        Range::at_least(1.0)
+            .at_most(1e4)
+            .check("lookahead_m", self.lookahead_m)?;
+        Range::at_least(0.0)
+            .at_most(1.0)
+            .check("integral_gain", self.integral_gain)?;
+        Range::at_least(0.0)
+            .at_most(1e4)
+            .check("acceptance_radius_m", self.acceptance_radius_m)?;
+        Range::above(0.0)
+            .at_most(180.0)
+            .check("pass_angle_deg", self.pass_angle_deg)
     }
 }
 
@@ -359,6 +465,54 @@ impl Default for GuidanceConfig {
     }
 }
 
+impl GuidanceConfig {
+    /// Checks ranges and the radii against each other; keys relative to `[guidance]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] for the first key out of range: `rate_hz` in \[[`MIN_RATE_HZ`],
+    /// `plant_rate_hz`\]; `0 < r_safety_m < d_safe_m` and `0 < r_grounding_m < d_safe_m` (the
+    /// blends divide by the radii, and a field is zero beyond `d_safe_m`); `give_way_range_m`
+    /// from `r_safety_m` to `colreg_range_m` (a target acts only once classified); `eta` in
+    /// \[0, 1000\], `gamma_deg` in \[0, 90\], `u_safety_fraction` in \[0, 1\], speeds in
+    /// \[0, 15\], `min_cpa_m` in (0, 1e4\], `prediction_horizon_s` in \[0, 3600\].
+    pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
+        let distance = Range::above(0.0).at_most(1e5);
+        process_rate("rate_hz", self.rate_hz, plant_rate_hz)?;
+        Range::at_least(0.0).at_most(1e3).check("eta", self.eta)?;
+        distance.check("d_safe_m", self.d_safe_m)?;
+        Range::above(0.0)
+            .below(self.d_safe_m)
+            .check("r_safety_m", self.r_safety_m)
+            .map_err(|e| e.because("below d_safe_m"))?;
+        Range::at_least(0.0)
+            .at_most(90.0)
+            .check("gamma_deg", self.gamma_deg)?;
+        Range::at_least(0.0)
+            .at_most(1.0)
+            .check("u_safety_fraction", self.u_safety_fraction)?;
+        Range::above(0.0)
+            .below(self.d_safe_m)
+            .check("r_grounding_m", self.r_grounding_m)
+            .map_err(|e| e.because("below d_safe_m"))?;
+        speed().check("u_grounding_mps", self.u_grounding_mps)?;
+        distance.check("colreg_range_m", self.colreg_range_m)?;
+        Range::at_least(self.r_safety_m)
+            .at_most(self.colreg_range_m)
+            .check("give_way_range_m", self.give_way_range_m)
+            .map_err(|e| e.because("from r_safety_m to colreg_range_m"))?;
+        Range::at_least(0.0)
+            .at_most(self.colreg_range_m)
+            .check("stand_on_act_range_m", self.stand_on_act_range_m)
+            .map_err(|e| e.because("at most colreg_range_m"))?;
+        Range::above(0.0)
+            .at_most(1e4)
+            .check("min_cpa_m", self.min_cpa_m)?;
+        Range::at_least(0.0)
+            .at_most(3600.0)
+            .check("prediction_horizon_s", self.prediction_horizon_s)
+    }
+}
+
 /// A start state.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -375,6 +529,31 @@ pub struct StartState {
     pub surge_mps: Option<f64>,
 }
 
+impl StartState {
+    /// Position within [`POSITION_LIMIT_M`], heading in \[-360, 360\] deg, surge in \[-7, 15\] m/s.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first key out of range.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        position().check("north_m", self.north_m)?;
+        position().check("east_m", self.east_m)?;
+        if let Some(h) = self.heading_deg {
+            angle_deg().check("heading_deg", h)?;
+        }
+        if let Some(u) = self.surge_mps {
+            Range::at_least(-7.0)
+                .at_most(MAX_SPEED_MPS)
+                .check("surge_mps", u)?;
+        }
+        Ok(())
+    }
+
+    /// `[north_m, east_m]`.
+    pub fn position(&self) -> [f64; 2] {
+        [self.north_m, self.east_m]
+    }
+}
+
 /// A waypoint; `speed_mps` is the speed on the leg that ends here.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -388,6 +567,29 @@ pub struct Waypoint {
     pub speed_mps: Option<f64>,
 }
 
+impl Waypoint {
+    /// Position within [`POSITION_LIMIT_M`], speed in \[0, 15\] m/s.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first key out of range.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        position().check("north_m", self.north_m)?;
+        position().check("east_m", self.east_m)?;
+        if let Some(u) = self.speed_mps {
+            speed().check("speed_mps", u)?;
+        }
+        Ok(())
+    }
+
+    /// Every waypoint of a list; keys `[i].north_m`, ...
+    fn validate_list(waypoints: &[Waypoint]) -> Result<(), InvalidValue> {
+        for (i, w) in waypoints.iter().enumerate() {
+            w.validate().map_err(|e| e.under(&format!("[{i}]")))?;
+        }
+        Ok(())
+    }
+}
+
 /// `[own_ship]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -398,6 +600,25 @@ pub struct OwnShipConfig {
     pub waypoints: Vec<Waypoint>,
     /// Speed plan u_sp \[m/s\] for legs without their own speed.
     pub speed_mps: f64,
+}
+
+impl OwnShipConfig {
+    /// Checks the start, at least one waypoint and the speeds; keys relative to `[own_ship]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        self.start.validate().map_err(|e| e.under("start"))?;
+        speed().check("speed_mps", self.speed_mps)?;
+        if self.waypoints.is_empty() {
+            return Err(InvalidValue::new(
+                "waypoints",
+                "at least one waypoint",
+                "none",
+            ));
+        }
+        Waypoint::validate_list(&self.waypoints).map_err(|e| e.under("waypoints"))
+    }
 }
 
 /// `[\[targets\]]`: a ship that follows its own waypoints with LOS + PID and never manoeuvres
@@ -422,6 +643,98 @@ pub struct TargetConfig {
 
 fn default_length() -> f64 {
     8.45
+}
+
+impl TargetConfig {
+    /// Checks one target; keys relative to it (`start.north_m`, ...). A target must start
+    /// farther than `evaluation.collision_m` from the own ship's start: a run that begins in a
+    /// collision measures nothing.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(
+        &self,
+        own_ship: &OwnShipConfig,
+        evaluation: &EvaluationConfig,
+    ) -> Result<(), InvalidValue> {
+        if self.id == 0 {
+            return Err(InvalidValue::new(
+                "id",
+                "an id from 1 (it is the target's AIS MMSI, where 0 means none)",
+                0,
+            ));
+        }
+        let start_key = match &self.start {
+            Some(s) => {
+                s.validate().map_err(|e| e.under("start"))?;
+                "start"
+            }
+            None if self.waypoints.is_empty() => {
+                return Err(InvalidValue::new(
+                    "",
+                    "a start state or waypoints",
+                    "neither",
+                ));
+            }
+            None if self.waypoints.len() < 2 => {
+                return Err(InvalidValue::new(
+                    "waypoints",
+                    "at least two waypoints when no start is given",
+                    self.waypoints.len(),
+                ));
+            }
+            None => "waypoints[0]",
+        };
+        Waypoint::validate_list(&self.waypoints).map_err(|e| e.under("waypoints"))?;
+        speed().check("speed_mps", self.speed_mps)?;
+        Range::at_least(1.0)
+            .at_most(500.0)
+            .check("length_m", self.length_m)?;
+        let start = self.start.map_or_else(
+            || [self.waypoints[0].north_m, self.waypoints[0].east_m],
+            |s| s.position(),
+        );
+        let own = own_ship.start.position();
+        let distance_m = (start[0] - own[0]).hypot(start[1] - own[1]);
+        if distance_m <= evaluation.collision_m {
+            return Err(InvalidValue::new(
+                start_key,
+                format!(
+                    "a start more than evaluation.collision_m = {} m from the own ship's start",
+                    evaluation.collision_m
+                ),
+                format!("{distance_m:.1} m from it"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// At most [`MAX_TARGETS`] targets with unique ids, each valid; keys `[i].id`, ...
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate_list(
+        targets: &[TargetConfig],
+        own_ship: &OwnShipConfig,
+        evaluation: &EvaluationConfig,
+    ) -> Result<(), InvalidValue> {
+        if targets.len() > MAX_TARGETS {
+            return Err(InvalidValue::new(
+                "",
+                format!("at most {MAX_TARGETS} targets (the wire capacity)"),
+                targets.len(),
+            ));
+        }
+        for (i, t) in targets.iter().enumerate() {
+            let index = format!("[{i}]");
+            if targets[..i].iter().any(|o| o.id == t.id) {
+                return Err(InvalidValue::new("id", "a unique id", t.id).under(&index));
+            }
+            t.validate(own_ship, evaluation)
+                .map_err(|e| e.under(&index))?;
+        }
+        Ok(())
+    }
 }
 
 /// `[disturbances]`.
@@ -452,6 +765,30 @@ impl Default for DisturbanceConfig {
     }
 }
 
+impl DisturbanceConfig {
+    /// Checks wind (up to 60 m/s), current (up to 5 m/s) and waves; keys relative to
+    /// `[disturbances]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        first_error([
+            (
+                "wind",
+                self.wind.as_ref().map_or(Ok(()), |f| f.validate(60.0)),
+            ),
+            (
+                "current",
+                self.current.as_ref().map_or(Ok(()), |f| f.validate(5.0)),
+            ),
+            (
+                "waves",
+                self.waves.as_ref().map_or(Ok(()), WavesConfig::validate),
+            ),
+        ])
+    }
+}
+
 /// `[disturbances.wind]` / `[disturbances.current]`.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -463,6 +800,26 @@ pub struct FlowConfig {
     /// Optional Gauss-Markov variation around the mean (colav-simulator's model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gauss_markov: Option<GaussMarkovConfig>,
+}
+
+impl FlowConfig {
+    /// Speed in \[0, `max_speed_mps`\], direction in \[-360, 360\] deg, the Gauss-Markov
+    /// parameters within the same speed range.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self, max_speed_mps: f64) -> Result<(), InvalidValue> {
+        Range::at_least(0.0)
+            .at_most(max_speed_mps)
+            .check("speed_mps", self.speed_mps)?;
+        angle_deg().check("direction_deg", self.direction_deg)?;
+        match &self.gauss_markov {
+            Some(g) => g
+                .validate(max_speed_mps)
+                .map_err(|e| e.under("gauss_markov")),
+            None => Ok(()),
+        }
+    }
 }
 
 /// `gauss_markov = { ... }`: V' = -mu V + w, w ~ N(0, sigma^2) per step (vessel.md).
@@ -496,6 +853,27 @@ impl Default for GaussMarkovConfig {
     }
 }
 
+impl GaussMarkovConfig {
+    /// Rates and noises in \[0, 10\], `speed_min_mps <= speed_max_mps <= max_speed_mps`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self, max_speed_mps: f64) -> Result<(), InvalidValue> {
+        let rate = Range::at_least(0.0).at_most(10.0);
+        rate.check("speed_mu", self.speed_mu)?;
+        rate.check("speed_sigma", self.speed_sigma)?;
+        rate.check("direction_mu", self.direction_mu)?;
+        rate.check("direction_sigma", self.direction_sigma)?;
+        Range::at_least(0.0)
+            .at_most(max_speed_mps)
+            .check("speed_min_mps", self.speed_min_mps)?;
+        Range::at_least(self.speed_min_mps)
+            .at_most(max_speed_mps)
+            .check("speed_max_mps", self.speed_max_mps)
+            .map_err(|e| e.because("at least speed_min_mps"))
+    }
+}
+
 /// `[disturbances.waves]`: JONSWAP sea state.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -520,6 +898,29 @@ fn default_components() -> usize {
 
 fn default_gamma() -> f64 {
     3.3
+}
+
+impl WavesConfig {
+    /// Hs in \[0, 10\] m, Tp in \[0.5, 30\] s, direction in \[-360, 360\] deg, gamma in
+    /// \[1, 10\], 1 to 200 components; keys relative to `[disturbances.waves]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        Range::at_least(0.0)
+            .at_most(10.0)
+            .check("significant_height_m", self.significant_height_m)?;
+        Range::at_least(0.5)
+            .at_most(30.0)
+            .check("peak_period_s", self.peak_period_s)?;
+        angle_deg().check("direction_deg", self.direction_deg)?;
+        Range::at_least(1.0)
+            .at_most(10.0)
+            .check("peak_enhancement", self.peak_enhancement)?;
+        Range::at_least(1_usize)
+            .at_most(200)
+            .check("components", self.components)
+    }
 }
 
 /// `[sensors]`: own-ship measurement noise (white, Gaussian, seeded); zero by default.
@@ -550,6 +951,27 @@ impl Default for SensorConfig {
     }
 }
 
+impl SensorConfig {
+    /// Every deviation non-negative and bounded; keys relative to `[sensors]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        Range::at_least(0.0)
+            .at_most(100.0)
+            .check("position_std_m", self.position_std_m)?;
+        Range::at_least(0.0)
+            .at_most(90.0)
+            .check("heading_std_deg", self.heading_std_deg)?;
+        Range::at_least(0.0)
+            .at_most(10.0)
+            .check("velocity_std_mps", self.velocity_std_mps)?;
+        Range::at_least(0.0)
+            .at_most(90.0)
+            .check("yaw_rate_std_degps", self.yaw_rate_std_degps)
+    }
+}
+
 /// `[chart]`: an electronic chart (relative paths are relative to the scenario file).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -563,6 +985,28 @@ pub struct ChartConfig {
 
 fn default_ukc() -> f64 {
     0.5
+}
+
+impl ChartConfig {
+    /// `under_keel_clearance_m` in \[0, 100\] and a `path` that exists; keys relative to
+    /// `[chart]`. Whether the file is a chart this build reads is for the chart loader to say.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        Range::at_least(0.0)
+            .at_most(100.0)
+            .check("under_keel_clearance_m", self.under_keel_clearance_m)?;
+        // An empty path resolves to the scenario's own folder, which exists.
+        if self.path.as_os_str().is_empty() || !self.path.exists() {
+            return Err(InvalidValue::new(
+                "path",
+                "an existing chart file or folder",
+                format!("{:?}", self.path.display().to_string()),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// `[evaluation]`: pass/fail lines of the summary (scenarios.md).
@@ -587,6 +1031,30 @@ impl Default for EvaluationConfig {
             min_cpa_m: 100.0,
             goal_radius_m: 7.0 * 8.45,
         }
+    }
+}
+
+impl EvaluationConfig {
+    /// Distances in (0, 1e4\] m (goal radius 1e5), ordered `collision_m <= near_miss_m <=
+    /// min_cpa_m`; keys relative to `[evaluation]`.
+    ///
+    /// # Errors
+    /// [`InvalidValue`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        Range::above(0.0)
+            .at_most(1e4)
+            .check("collision_m", self.collision_m)?;
+        Range::at_least(self.collision_m)
+            .at_most(1e4)
+            .check("near_miss_m", self.near_miss_m)
+            .map_err(|e| e.because("at least collision_m"))?;
+        Range::at_least(self.near_miss_m)
+            .at_most(1e4)
+            .check("min_cpa_m", self.min_cpa_m)
+            .map_err(|e| e.because("at least near_miss_m"))?;
+        Range::above(0.0)
+            .at_most(1e5)
+            .check("goal_radius_m", self.goal_radius_m)
     }
 }
 
@@ -671,339 +1139,63 @@ impl Scenario {
         1.0 / self.clock.plant_rate_hz
     }
 
-    /// Checks ranges and consistency.
+    /// Checks every section, in file order, each with the `validate()` beside its struct; a
+    /// section that depends on another gets what it needs (rates are checked against
+    /// `clock.plant_rate_hz`, targets against the own ship's start).
     ///
     /// # Errors
-    /// [`ScenarioError::Invalid`] naming the first bad key.
+    /// [`ScenarioError::Invalid`] naming the file and the first bad key.
     pub fn validate(&self, file: &Path) -> Result<(), ScenarioError> {
-        let v = Validator { file };
-        if self.name.is_empty()
-            || !self
+        let plant_rate_hz = self.clock.plant_rate_hz;
+        first_error([
+            ("", self.validate_top_level()),
+            ("clock", self.clock.validate()),
+            ("controller", self.controller.validate(plant_rate_hz)),
+            ("los", self.los.validate()),
+            ("own_ship", self.own_ship.validate()),
+            (
+                "targets",
+                TargetConfig::validate_list(&self.targets, &self.own_ship, &self.evaluation),
+            ),
+            ("disturbances", self.disturbances.validate()),
+            ("sensors", self.sensors.validate()),
+            (
+                "chart",
+                self.chart.as_ref().map_or(Ok(()), ChartConfig::validate),
+            ),
+            ("evaluation", self.evaluation.validate()),
+            ("guidance", self.guidance.validate(plant_rate_hz)),
+            ("nmpc", self.nmpc.validate(plant_rate_hz)),
+            ("observer", self.observer.validate(plant_rate_hz)),
+            ("radar", self.radar.validate(plant_rate_hz)),
+            ("ais", self.ais.validate()),
+            ("tracking", self.tracking.validate(plant_rate_hz)),
+        ])
+        .map_err(|e| ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            key: e.key,
+            expected: e.expected,
+            found: e.found,
+        })
+    }
+
+    /// `name` and `duration_s`.
+    fn validate_top_level(&self) -> Result<(), InvalidValue> {
+        let name_ok = !self.name.is_empty()
+            && self
                 .name
                 .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        {
-            return Err(v.err(
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+        if !name_ok {
+            return Err(InvalidValue::new(
                 "name",
                 "letters, digits, '-', '_' or '.' (it names the output folder)",
-                &self.name,
+                format!("{:?}", self.name),
             ));
         }
-        v.range("duration_s", self.duration_s, 0.0, 1e6, false)?;
-        v.range("clock.time_scale", self.clock.time_scale, 0.0, 1e4, false)?;
-        v.range(
-            "clock.plant_rate_hz",
-            self.clock.plant_rate_hz,
-            1.0,
-            1000.0,
-            true,
-        )?;
-        v.range(
-            "clock.stall_timeout_s",
-            self.clock.stall_timeout_s,
-            0.0,
-            3600.0,
-            false,
-        )?;
-        v.range(
-            "controller.rate_hz",
-            self.controller.rate_hz,
-            0.0,
-            self.clock.plant_rate_hz,
-            false,
-        )?;
-        let g = &self.controller.pid;
-        for (k, x) in [
-            ("kp_surge", g.kp_surge),
-            ("ki_surge", g.ki_surge),
-            ("kp_heading", g.kp_heading),
-            ("kd_heading", g.kd_heading),
-            ("ki_heading", g.ki_heading),
-        ] {
-            v.range(&format!("controller.pid.{k}"), x, 0.0, 1e3, true)?;
-        }
-        v.los("los", &self.los)?;
-        v.start("own_ship.start", &self.own_ship.start)?;
-        v.range(
-            "own_ship.speed_mps",
-            self.own_ship.speed_mps,
-            0.0,
-            15.0,
-            true,
-        )?;
-        if self.own_ship.waypoints.is_empty() {
-            return Err(v.err("own_ship.waypoints", "at least one waypoint", "none"));
-        }
-        v.waypoints("own_ship.waypoints", &self.own_ship.waypoints)?;
-        if self.targets.len() > MAX_TARGETS {
-            return Err(v.err(
-                "targets",
-                &format!("at most {MAX_TARGETS} targets (the wire capacity)"),
-                &self.targets.len().to_string(),
-            ));
-        }
-        for (i, t) in self.targets.iter().enumerate() {
-            let key = format!("targets[{i}]");
-            if self.targets[..i].iter().any(|o| o.id == t.id) {
-                return Err(v.err(&format!("{key}.id"), "a unique id", &t.id.to_string()));
-            }
-            if t.start.is_none() && t.waypoints.is_empty() {
-                return Err(v.err(&key, "a start state or waypoints", "neither"));
-            }
-            if t.start.is_none() && t.waypoints.len() < 2 {
-                return Err(v.err(
-                    &format!("{key}.waypoints"),
-                    "at least two waypoints when no start is given",
-                    &t.waypoints.len().to_string(),
-                ));
-            }
-            if let Some(s) = &t.start {
-                v.start(&format!("{key}.start"), s)?;
-            }
-            v.waypoints(&format!("{key}.waypoints"), &t.waypoints)?;
-            v.range(&format!("{key}.speed_mps"), t.speed_mps, 0.0, 15.0, true)?;
-            v.range(&format!("{key}.length_m"), t.length_m, 0.0, 500.0, false)?;
-        }
-        let d = &self.disturbances;
-        for (name, flow, max) in [("wind", &d.wind, 60.0), ("current", &d.current, 5.0)] {
-            if let Some(f) = flow {
-                let key = format!("disturbances.{name}");
-                v.range(&format!("{key}.speed_mps"), f.speed_mps, 0.0, max, true)?;
-                v.finite(&format!("{key}.direction_deg"), f.direction_deg)?;
-                if let Some(gm) = &f.gauss_markov {
-                    let key = format!("{key}.gauss_markov");
-                    v.range(&format!("{key}.speed_mu"), gm.speed_mu, 0.0, 10.0, true)?;
-                    v.range(
-                        &format!("{key}.speed_sigma"),
-                        gm.speed_sigma,
-                        0.0,
-                        10.0,
-                        true,
-                    )?;
-                    v.range(
-                        &format!("{key}.direction_mu"),
-                        gm.direction_mu,
-                        0.0,
-                        10.0,
-                        true,
-                    )?;
-                    v.range(
-                        &format!("{key}.direction_sigma"),
-                        gm.direction_sigma,
-                        0.0,
-                        10.0,
-                        true,
-                    )?;
-                    v.range(
-                        &format!("{key}.speed_min_mps"),
-                        gm.speed_min_mps,
-                        0.0,
-                        max,
-                        true,
-                    )?;
-                    v.range(
-                        &format!("{key}.speed_max_mps"),
-                        gm.speed_max_mps,
-                        gm.speed_min_mps,
-                        max,
-                        true,
-                    )?;
-                }
-            }
-        }
-        if let Some(w) = &d.waves {
-            v.range(
-                "disturbances.waves.significant_height_m",
-                w.significant_height_m,
-                0.0,
-                10.0,
-                true,
-            )?;
-            v.range(
-                "disturbances.waves.peak_period_s",
-                w.peak_period_s,
-                0.5,
-                30.0,
-                true,
-            )?;
-            v.finite("disturbances.waves.direction_deg", w.direction_deg)?;
-            v.range(
-                "disturbances.waves.peak_enhancement",
-                w.peak_enhancement,
-                1.0,
-                10.0,
-                true,
-            )?;
-            if !(1..=200).contains(&w.components) {
-                return Err(v.err(
-                    "disturbances.waves.components",
-                    "1 to 200",
-                    &w.components.to_string(),
-                ));
-            }
-        }
-        let s = &self.sensors;
-        v.range("sensors.position_std_m", s.position_std_m, 0.0, 100.0, true)?;
-        v.range(
-            "sensors.heading_std_deg",
-            s.heading_std_deg,
-            0.0,
-            90.0,
-            true,
-        )?;
-        v.range(
-            "sensors.velocity_std_mps",
-            s.velocity_std_mps,
-            0.0,
-            10.0,
-            true,
-        )?;
-        v.range(
-            "sensors.yaw_rate_std_degps",
-            s.yaw_rate_std_degps,
-            0.0,
-            90.0,
-            true,
-        )?;
-        if let Some(c) = &self.chart {
-            v.range(
-                "chart.under_keel_clearance_m",
-                c.under_keel_clearance_m,
-                0.0,
-                100.0,
-                true,
-            )?;
-            if !c.path.exists() {
-                return Err(v.err(
-                    "chart.path",
-                    "an existing chart file or folder",
-                    &c.path.display().to_string(),
-                ));
-            }
-        }
-        let e = &self.evaluation;
-        v.range("evaluation.collision_m", e.collision_m, 0.0, 1e4, false)?;
-        v.range("evaluation.near_miss_m", e.near_miss_m, 0.0, 1e4, false)?;
-        v.range("evaluation.min_cpa_m", e.min_cpa_m, 0.0, 1e4, false)?;
-        v.range("evaluation.goal_radius_m", e.goal_radius_m, 0.0, 1e5, false)?;
-        v.range(
-            "controller.model_scale",
-            self.controller.model_scale,
-            0.5,
-            2.0,
-            true,
-        )?;
-        for (section, result) in [
-            ("nmpc", self.nmpc.validate()),
-            ("observer", self.observer.validate()),
-            ("radar", self.radar.validate(self.clock.plant_rate_hz)),
-            ("ais", self.ais.validate()),
-            ("tracking", self.tracking.validate(self.clock.plant_rate_hz)),
-        ] {
-            if let Err(e) = result {
-                return Err(v.err(&format!("{section}.{}", e.key), &e.expected, &e.found));
-            }
-        }
-        Ok(())
-    }
-}
-
-struct Validator<'a> {
-    file: &'a Path,
-}
-
-impl Validator<'_> {
-    fn err(&self, key: &str, expected: &str, found: &str) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.to_path_buf(),
-            key: key.to_string(),
-            expected: expected.to_string(),
-            found: found.to_string(),
-        }
-    }
-
-    fn finite(&self, key: &str, x: f64) -> Result<(), ScenarioError> {
-        if x.is_finite() {
-            Ok(())
-        } else {
-            Err(self.err(key, "a finite number", &x.to_string()))
-        }
-    }
-
-    /// `lo < x <= hi`, or `lo <= x <= hi` when `inclusive`.
-    fn range(
-        &self,
-        key: &str,
-        x: f64,
-        lo: f64,
-        hi: f64,
-        inclusive: bool,
-    ) -> Result<(), ScenarioError> {
-        let above = if inclusive { x >= lo } else { x > lo };
-        if x.is_finite() && above && x <= hi {
-            Ok(())
-        } else {
-            let op = if inclusive { "<=" } else { "<" };
-            Err(self.err(
-                key,
-                &format!("a number with {lo} {op} x <= {hi}"),
-                &x.to_string(),
-            ))
-        }
-    }
-
-    fn start(&self, key: &str, s: &StartState) -> Result<(), ScenarioError> {
-        self.finite(&format!("{key}.north_m"), s.north_m)?;
-        self.finite(&format!("{key}.east_m"), s.east_m)?;
-        if let Some(h) = s.heading_deg {
-            self.finite(&format!("{key}.heading_deg"), h)?;
-        }
-        if let Some(u) = s.surge_mps {
-            self.range(&format!("{key}.surge_mps"), u, -7.0, 15.0, true)?;
-        }
-        Ok(())
-    }
-
-    fn waypoints(&self, key: &str, w: &[Waypoint]) -> Result<(), ScenarioError> {
-        for (i, p) in w.iter().enumerate() {
-            self.finite(&format!("{key}[{i}].north_m"), p.north_m)?;
-            self.finite(&format!("{key}[{i}].east_m"), p.east_m)?;
-            if let Some(u) = p.speed_mps {
-                self.range(&format!("{key}[{i}].speed_mps"), u, 0.0, 15.0, true)?;
-            }
-        }
-        Ok(())
-    }
-
-    fn los(&self, key: &str, l: &LosConfig) -> Result<(), ScenarioError> {
-        self.range(
-            &format!("{key}.lookahead_m"),
-            l.lookahead_m,
-            0.0,
-            1e4,
-            false,
-        )?;
-        self.range(
-            &format!("{key}.integral_gain"),
-            l.integral_gain,
-            0.0,
-            1.0,
-            true,
-        )?;
-        self.range(
-            &format!("{key}.acceptance_radius_m"),
-            l.acceptance_radius_m,
-            0.0,
-            1e4,
-            true,
-        )?;
-        self.range(
-            &format!("{key}.pass_angle_deg"),
-            l.pass_angle_deg,
-            0.0,
-            180.0,
-            true,
-        )
+        Range::above(0.0)
+            .at_most(1e6)
+            .check("duration_s", self.duration_s)
     }
 }
 

@@ -13,7 +13,7 @@
 //! formulation = "fast"    # or "literal"
 //! ```
 
-use crate::InvalidValue;
+use crate::check::{InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// Longest horizon (the capacity of `fairway_types::NmpcPlan`).
@@ -147,126 +147,71 @@ impl Default for NmpcConfig {
     }
 }
 
-fn invalid(key: &str, expected: &str, found: impl ToString) -> InvalidValue {
-    InvalidValue {
-        key: key.to_string(),
-        expected: expected.to_string(),
-        found: found.to_string(),
-    }
-}
-
-/// `lo <= x <= hi` and finite.
-fn within(key: &str, x: f64, lo: f64, hi: f64) -> Result<(), InvalidValue> {
-    if x.is_finite() && x >= lo && x <= hi {
-        Ok(())
-    } else {
-        Err(invalid(key, &format!("a number with {lo} <= x <= {hi}"), x))
-    }
-}
-
-/// `0 < x <= hi` and finite.
-fn positive(key: &str, x: f64, hi: f64) -> Result<(), InvalidValue> {
-    if x.is_finite() && x > 0.0 && x <= hi {
-        Ok(())
-    } else {
-        Err(invalid(key, &format!("a number with 0 < x <= {hi}"), x))
-    }
-}
-
 impl NmpcConfig {
     /// Checks ranges; the key of an error is relative to `[nmpc]`.
     ///
     /// # Errors
-    /// [`InvalidValue`] naming the first key out of range.
-    pub fn validate(&self) -> Result<(), InvalidValue> {
-        if !(1..=MAX_HORIZON).contains(&self.horizon) {
-            return Err(invalid(
-                "horizon",
-                &format!("an integer with 1 <= N <= {MAX_HORIZON}"),
-                self.horizon,
-            ));
-        }
-        positive("dt_s", self.dt_s, 10.0)?;
+    /// [`InvalidValue`] naming the first key out of range; `dt_s` is at least one plant step
+    /// (the NMPC's period counts in plant ticks; a shorter one has no tick to run on).
+    pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
+        Range::at_least(1)
+            .at_most(MAX_HORIZON)
+            .check("horizon", self.horizon)
+            .map_err(|e| e.because("the capacity of the wire plan"))?;
+        Range::at_least(1.0 / plant_rate_hz)
+            .at_most(10.0)
+            .check("dt_s", self.dt_s)
+            .map_err(|e| e.because("at least one plant step"))?;
         if self.mode == NmpcMode::Sqp && self.formulation != NmpcFormulation::Fast {
-            return Err(invalid(
+            return Err(InvalidValue::new(
                 "formulation",
                 "\"fast\" when mode = \"sqp\"",
                 "\"literal\"",
             ));
         }
-        within("mu_floor", self.mu_floor, 0.0, 1e6)?;
-        within("mu_gain", self.mu_gain, 0.0, 1e6)?;
-        within("yaw_rate_weight", self.yaw_rate_weight, 0.0, 1e6)?;
-        within(
-            "tau_surge_weight_per_n2",
-            self.tau_surge_weight_per_n2,
-            0.0,
-            1.0,
-        )?;
-        within(
-            "tau_yaw_weight_per_nm2",
-            self.tau_yaw_weight_per_nm2,
-            0.0,
-            1.0,
-        )?;
-        within("slack_weight_heading", self.slack_weight_heading, 0.0, 1e6)?;
-        within("slack_weight_surge", self.slack_weight_surge, 0.0, 1e6)?;
-        within(
-            "slack_weight_yaw_rate",
-            self.slack_weight_yaw_rate,
-            0.0,
-            1e6,
-        )?;
+        let weight = Range::at_least(0.0).at_most(1e6);
+        let input_weight = Range::at_least(0.0).at_most(1.0);
+        weight.check("mu_floor", self.mu_floor)?;
+        weight.check("mu_gain", self.mu_gain)?;
+        weight.check("yaw_rate_weight", self.yaw_rate_weight)?;
+        input_weight.check("tau_surge_weight_per_n2", self.tau_surge_weight_per_n2)?;
+        input_weight.check("tau_yaw_weight_per_nm2", self.tau_yaw_weight_per_nm2)?;
+        weight.check("slack_weight_heading", self.slack_weight_heading)?;
+        weight.check("slack_weight_surge", self.slack_weight_surge)?;
+        weight.check("slack_weight_yaw_rate", self.slack_weight_yaw_rate)?;
         // Without any weight on heading and surge the NMPC has nothing to track.
         if self.mu_floor + self.mu_gain + self.slack_weight_heading <= 0.0 {
-            return Err(invalid(
+            return Err(InvalidValue::new(
                 "mu_floor",
                 "a positive heading weight (mu_floor, mu_gain or slack_weight_heading > 0)",
                 self.mu_floor,
             ));
         }
-        within("surge_min_mps", self.surge_min_mps, -10.0, 0.0)?;
-        positive("tol_gap", self.tol_gap, 1e-2)?;
-        positive("tol_feas", self.tol_feas, 1e-2)?;
-        if !(1..=1000).contains(&self.max_iter) {
-            return Err(invalid(
-                "max_iter",
-                "an integer with 1 <= x <= 1000",
-                self.max_iter,
-            ));
-        }
-        if !(self.max_step_fraction > 0.5 && self.max_step_fraction < 1.0) {
-            return Err(invalid(
-                "max_step_fraction",
-                "a number with 0.5 < x < 1",
-                self.max_step_fraction,
-            ));
-        }
-        within("time_limit_s", self.time_limit_s, 0.0, 60.0)?;
-        if !(1..=200).contains(&self.sqp_max_iter) {
-            return Err(invalid(
-                "sqp_max_iter",
-                "an integer with 1 <= x <= 200",
-                self.sqp_max_iter,
-            ));
-        }
-        positive("sqp_kkt_tol", self.sqp_kkt_tol, 1.0)?;
-        positive("sqp_qp_tol", self.sqp_qp_tol, 1e-2)?;
-        if !(1..=100).contains(&self.failures_to_fallback) {
-            return Err(invalid(
-                "failures_to_fallback",
-                "an integer with 1 <= x <= 100",
-                self.failures_to_fallback,
-            ));
-        }
-        if !(1..=100).contains(&self.successes_to_recover) {
-            return Err(invalid(
-                "successes_to_recover",
-                "an integer with 1 <= x <= 100",
-                self.successes_to_recover,
-            ));
-        }
-        Ok(())
+        Range::at_least(-10.0)
+            .at_most(0.0)
+            .check("surge_min_mps", self.surge_min_mps)?;
+        let tolerance = Range::above(0.0).at_most(1e-2);
+        tolerance.check("tol_gap", self.tol_gap)?;
+        tolerance.check("tol_feas", self.tol_feas)?;
+        Range::at_least(1)
+            .at_most(1000)
+            .check("max_iter", self.max_iter)?;
+        Range::above(0.5)
+            .below(1.0)
+            .check("max_step_fraction", self.max_step_fraction)?;
+        Range::at_least(0.0)
+            .at_most(60.0)
+            .check("time_limit_s", self.time_limit_s)?;
+        Range::at_least(1)
+            .at_most(200)
+            .check("sqp_max_iter", self.sqp_max_iter)?;
+        Range::above(0.0)
+            .at_most(1.0)
+            .check("sqp_kkt_tol", self.sqp_kkt_tol)?;
+        tolerance.check("sqp_qp_tol", self.sqp_qp_tol)?;
+        let count = Range::at_least(1).at_most(100);
+        count.check("failures_to_fallback", self.failures_to_fallback)?;
+        count.check("successes_to_recover", self.successes_to_recover)
     }
 }
 
@@ -277,7 +222,7 @@ mod tests {
     #[test]
     fn defaults_are_valid_and_the_papers() {
         let c = NmpcConfig::default();
-        c.validate().unwrap();
+        c.validate(50.0).unwrap();
         assert_eq!((c.horizon, c.dt_s), (60, 0.5));
         assert_eq!(c.yaw_rate_weight, 150.0);
         assert_eq!(c.tau_yaw_weight_per_nm2, 1e-4);
@@ -300,7 +245,7 @@ mod tests {
             horizon: 129,
             ..Default::default()
         };
-        let e = c.validate().unwrap_err();
+        let e = c.validate(50.0).unwrap_err();
         assert_eq!(e.key, "horizon");
         assert!(e.expected.contains("128"), "{e:?}");
         assert_eq!(e.found, "129");
@@ -308,17 +253,25 @@ mod tests {
             dt_s: f64::NAN,
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "dt_s");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "dt_s");
         let c = NmpcConfig {
             mode: NmpcMode::Sqp,
             formulation: NmpcFormulation::Literal,
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "formulation");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "formulation");
         let c = NmpcConfig {
             surge_min_mps: 1.0,
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "surge_min_mps");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "surge_min_mps");
+        // A period shorter than the plant step would never advance the NMPC's schedule.
+        let c = NmpcConfig {
+            dt_s: 1e-300,
+            ..Default::default()
+        };
+        let e = c.validate(50.0).unwrap_err();
+        assert_eq!(e.key, "dt_s");
+        assert!(e.expected.contains("0.02 <= x <= 10"), "{e:?}");
     }
 }

@@ -18,10 +18,10 @@
 //! stay inside the unit circle, so a slow observer needs small gains. At the plant's 50 Hz the
 //! pole of Gamma = 1 /s is 0.98, far from the limit, so the default trades a 1 s lag (a step is
 //! recovered to 0.7 % in 5 s) against measurement noise, which reaches the estimate as about
-//! `Gamma m sigma_v` (200 N per 0.05 m/s of surge or sway noise). [`ObserverConfig::check_rate`]
+//! `Gamma m sigma_v` (200 N per 0.05 m/s of surge or sway noise). [`ObserverConfig::validate`]
 //! checks `Gamma h < 2` against the plant rate; the observer checks it again when it is built.
 
-use crate::InvalidValue;
+use crate::check::{InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[observer]` (see the module docs for the defaults and why).
@@ -68,29 +68,6 @@ impl Default for ObserverConfig {
     }
 }
 
-fn invalid(key: &str, expected: &str, found: f64) -> InvalidValue {
-    InvalidValue {
-        key: key.to_string(),
-        expected: expected.to_string(),
-        found: found.to_string(),
-    }
-}
-
-/// `lo < x <= hi` (or `lo <= x` when `inclusive`), finite.
-fn check(key: &str, x: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), InvalidValue> {
-    let above = if inclusive { x >= lo } else { x > lo };
-    if x.is_finite() && above && x <= hi {
-        Ok(())
-    } else {
-        let op = if inclusive { "<=" } else { "<" };
-        Err(invalid(
-            key,
-            &format!("a number with {lo} {op} x <= {hi}"),
-            x,
-        ))
-    }
-}
-
 impl ObserverConfig {
     /// `[Gamma_1, Gamma_2, Gamma_3]` \[1/s\].
     pub fn gains_per_s(&self) -> [f64; 3] {
@@ -124,68 +101,40 @@ impl ObserverConfig {
         1.0 / self.rate_hz.unwrap_or(plant_rate_hz)
     }
 
-    /// Checks ranges; the key of an error is relative to `[observer]`.
+    /// Checks ranges, and what needs the plant rate: `rate_hz` at most `plant_rate_hz`, and the
+    /// stability condition `Gamma h < 2` of the explicit update at the interval `h` between
+    /// updates (the observer checks it again when it is built). Keys relative to `[observer]`.
     ///
     /// # Errors
-    /// [`InvalidValue`] for the first key out of range: gains in (0, 100] /s, `rate_hz` in
-    /// (0, 1000], bounds in (0, 1e7], `settle_time_s` in \[0, 3600\].
-    pub fn validate(&self) -> Result<(), InvalidValue> {
-        for (key, g) in [
-            ("gamma_surge_per_s", self.gamma_surge_per_s),
-            ("gamma_sway_per_s", self.gamma_sway_per_s),
-            ("gamma_yaw_per_s", self.gamma_yaw_per_s),
-        ] {
-            check(key, g, 0.0, 100.0, false)?;
-        }
+    /// [`InvalidValue`] for the first key out of range: gains in (0, 100\] /s, `rate_hz` in
+    /// \[0.01, `plant_rate_hz`\], bounds in (0, 1e7\], `settle_time_s` in \[0, 3600\].
+    pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
+        let gain = Range::above(0.0).at_most(100.0);
+        gain.check("gamma_surge_per_s", self.gamma_surge_per_s)?;
+        gain.check("gamma_sway_per_s", self.gamma_sway_per_s)?;
+        gain.check("gamma_yaw_per_s", self.gamma_yaw_per_s)?;
         if let Some(r) = self.rate_hz {
-            check("rate_hz", r, 0.0, 1000.0, false)?;
+            crate::process_rate("rate_hz", r, plant_rate_hz)?;
         }
-        for (key, b) in [
-            ("max_abs_surge_n", self.max_abs_surge_n),
-            ("max_abs_sway_n", self.max_abs_sway_n),
-            ("max_abs_yaw_nm", self.max_abs_yaw_nm),
-        ] {
-            check(key, b, 0.0, 1e7, false)?;
-        }
+        let bound = Range::above(0.0).at_most(1e7);
+        bound.check("max_abs_surge_n", self.max_abs_surge_n)?;
+        bound.check("max_abs_sway_n", self.max_abs_sway_n)?;
+        bound.check("max_abs_yaw_nm", self.max_abs_yaw_nm)?;
         if let Some(s) = self.settle_time_s {
-            check("settle_time_s", s, 0.0, 3600.0, true)?;
-        }
-        Ok(())
-    }
-
-    /// Checks what needs the plant rate: `rate_hz` at most `plant_rate_hz`, and the stability
-    /// condition `Gamma h < 2` of the explicit update at the interval `h` between updates.
-    /// Meant for the scenario's own validation (the observer repeats it when it is built).
-    ///
-    /// # Errors
-    /// [`InvalidValue`] naming `rate_hz` or the offending gain.
-    pub fn check_rate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
-        if let Some(r) = self.rate_hz {
-            if r > plant_rate_hz {
-                return Err(invalid(
-                    "rate_hz",
-                    &format!("at most the plant rate {plant_rate_hz} Hz"),
-                    r,
-                ));
-            }
+            Range::at_least(0.0)
+                .at_most(3600.0)
+                .check("settle_time_s", s)?;
         }
         let h_s = self.update_period_s(plant_rate_hz);
+        let stable = Range::above(0.0).below(2.0 / h_s);
         for (key, g) in [
             ("gamma_surge_per_s", self.gamma_surge_per_s),
             ("gamma_sway_per_s", self.gamma_sway_per_s),
             ("gamma_yaw_per_s", self.gamma_yaw_per_s),
         ] {
-            let product = g * h_s;
-            if product.is_nan() || product >= 2.0 {
-                return Err(invalid(
-                    key,
-                    &format!(
-                        "gamma * h < 2 at the update interval h = {h_s} s (gamma < {})",
-                        2.0 / h_s
-                    ),
-                    g,
-                ));
-            }
+            stable.check(key, g).map_err(|e| {
+                e.because(&format!("gamma * h < 2 at the update interval h = {h_s} s"))
+            })?;
         }
         Ok(())
     }
@@ -198,12 +147,11 @@ mod tests {
     #[test]
     fn defaults_are_documented_values() {
         let c = ObserverConfig::default();
-        c.validate().unwrap();
+        c.validate(50.0).unwrap();
         assert_eq!(c.gains_per_s(), [1.0; 3]);
         assert_eq!(c.rate_hz, None);
         assert_eq!(c.effective_settle_time_s(), 5.0);
         assert_eq!(c.update_period_s(50.0), 0.02);
-        c.check_rate(50.0).unwrap();
     }
 
     #[test]
@@ -226,17 +174,17 @@ mod tests {
             gamma_sway_per_s: 0.0,
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "gamma_sway_per_s");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "gamma_sway_per_s");
         let c = ObserverConfig {
             max_abs_yaw_nm: f64::NAN,
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "max_abs_yaw_nm");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "max_abs_yaw_nm");
         let c = ObserverConfig {
             settle_time_s: Some(-1.0),
             ..Default::default()
         };
-        assert_eq!(c.validate().unwrap_err().key, "settle_time_s");
+        assert_eq!(c.validate(50.0).unwrap_err().key, "settle_time_s");
     }
 
     #[test]
@@ -249,18 +197,18 @@ mod tests {
             rate_hz: Some(2.0),
             ..Default::default()
         };
-        paper.check_rate(50.0).unwrap();
+        paper.validate(50.0).unwrap();
         assert_eq!(paper.effective_settle_time_s(), 25.0);
         let unstable = ObserverConfig {
             gamma_yaw_per_s: 5.0,
             ..paper
         };
-        let e = unstable.check_rate(50.0).unwrap_err();
+        let e = unstable.validate(50.0).unwrap_err();
         assert_eq!(e.key, "gamma_yaw_per_s");
         let too_fast = ObserverConfig {
             rate_hz: Some(100.0),
             ..Default::default()
         };
-        assert_eq!(too_fast.check_rate(50.0).unwrap_err().key, "rate_hz");
+        assert_eq!(too_fast.validate(50.0).unwrap_err().key, "rate_hz");
     }
 }

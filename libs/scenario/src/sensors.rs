@@ -28,7 +28,7 @@
 //! The AIS model's report intervals follow the class A rules by speed (10 s at up to 14 kn,
 //! 6 s up to 23 kn, 2 s above) and are not configurable: they are the standard.
 
-use crate::InvalidValue;
+use crate::check::{InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[radar]`: the plant's radar model.
@@ -153,46 +153,24 @@ impl Default for TrackingConfig {
     }
 }
 
-fn invalid(key: &str, expected: &str, found: impl ToString) -> InvalidValue {
-    InvalidValue {
-        key: key.to_string(),
-        expected: expected.to_string(),
-        found: found.to_string(),
-    }
-}
-
-/// `lo < x <= hi` (or `lo <= x` when `inclusive`), finite.
-fn check(key: &str, x: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), InvalidValue> {
-    let above = if inclusive { x >= lo } else { x > lo };
-    if x.is_finite() && above && x <= hi {
-        Ok(())
-    } else {
-        let op = if inclusive { "<=" } else { "<" };
-        Err(invalid(
-            key,
-            &format!("a number with {lo} {op} x <= {hi}"),
-            x,
-        ))
-    }
-}
-
 impl RadarConfig {
     /// Checks ranges; the key of an error is relative to `[radar]`.
     ///
     /// # Errors
-    /// [`InvalidValue`] for the first key out of range: `range_m` in (0, 1e5], `rate_hz` in
-    /// (0, `plant_rate_hz`], `position_std_m` in \[0, 1000\], `detection_probability` in \[0, 1\].
+    /// [`InvalidValue`] for the first key out of range: `range_m` in (0, 1e5\], `rate_hz` in
+    /// \[0.01, `plant_rate_hz`\], `position_std_m` in \[0, 1000\], `detection_probability` in
+    /// \[0, 1\].
     pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
-        check("range_m", self.range_m, 0.0, 1e5, false)?;
-        check("rate_hz", self.rate_hz, 0.0, plant_rate_hz, false)?;
-        check("position_std_m", self.position_std_m, 0.0, 1000.0, true)?;
-        check(
-            "detection_probability",
-            self.detection_probability,
-            0.0,
-            1.0,
-            true,
-        )
+        Range::above(0.0)
+            .at_most(1e5)
+            .check("range_m", self.range_m)?;
+        crate::process_rate("rate_hz", self.rate_hz, plant_rate_hz)?;
+        Range::at_least(0.0)
+            .at_most(1000.0)
+            .check("position_std_m", self.position_std_m)?;
+        Range::at_least(0.0)
+            .at_most(1.0)
+            .check("detection_probability", self.detection_probability)
     }
 }
 
@@ -200,11 +178,15 @@ impl AisConfig {
     /// Checks ranges; the key of an error is relative to `[ais]`.
     ///
     /// # Errors
-    /// [`InvalidValue`]: `range_m` in (0, 1e6], each `noise` variance in \[0, 1e4\].
+    /// [`InvalidValue`]: `range_m` in (0, 1e6\], each `noise` variance in \[0, 1e4\].
     pub fn validate(&self) -> Result<(), InvalidValue> {
-        check("range_m", self.range_m, 0.0, 1e6, false)?;
+        Range::above(0.0)
+            .at_most(1e6)
+            .check("range_m", self.range_m)?;
         for (i, v) in self.noise.iter().enumerate() {
-            check(&format!("noise[{i}]"), *v, 0.0, 1e4, true)?;
+            Range::at_least(0.0)
+                .at_most(1e4)
+                .check(&format!("noise[{i}]"), *v)?;
         }
         Ok(())
     }
@@ -214,76 +196,45 @@ impl TrackingConfig {
     /// Checks ranges; the key of an error is relative to `[tracking]`.
     ///
     /// # Errors
-    /// [`InvalidValue`] for the first key out of range (see the field docs; times must grow
-    /// from `tentative_drop_after_s` to `drop_after_s`, `grounding_points` is 0 to 8).
+    /// [`InvalidValue`] for the first key out of range (see the field docs; the times grow
+    /// `tentative_drop_after_s <= coast_after_s <= drop_after_s`, `grounding_points` is 0 to 8).
     pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
-        check("rate_hz", self.rate_hz, 0.0, plant_rate_hz, false)?;
-        check("process_noise_q", self.process_noise_q, 0.0, 100.0, false)?;
-        check("radar_var_m2", self.radar_var_m2, 0.0, 1e6, false)?;
-        check(
-            "ais_position_var_m2",
-            self.ais_position_var_m2,
-            0.0,
-            1e6,
-            false,
-        )?;
-        check(
-            "ais_sog_var_m2ps2",
-            self.ais_sog_var_m2ps2,
-            0.0,
-            100.0,
-            false,
-        )?;
-        check(
-            "init_velocity_std_mps",
-            self.init_velocity_std_mps,
-            0.0,
-            100.0,
-            false,
-        )?;
-        check("gate_chi2", self.gate_chi2, 0.0, 1e4, false)?;
-        if !(1..=100).contains(&self.confirm_hits) {
-            return Err(invalid("confirm_hits", "1 to 100", self.confirm_hits));
-        }
-        check(
-            "tentative_drop_after_s",
-            self.tentative_drop_after_s,
-            0.0,
-            3600.0,
-            false,
-        )?;
-        check(
-            "coast_after_s",
-            self.coast_after_s,
-            0.0,
-            self.drop_after_s,
-            false,
-        )?;
-        check(
-            "drop_after_s",
-            self.drop_after_s,
-            self.tentative_drop_after_s,
-            3600.0,
-            true,
-        )?;
-        check(
-            "grounding_radius_m",
-            self.grounding_radius_m,
-            0.0,
-            1e5,
-            false,
-        )?;
-        if self.grounding_points > fairway_types::MAX_GROUNDING_POINTS {
-            return Err(invalid(
-                "grounding_points",
-                &format!(
-                    "0 to {} (the wire capacity)",
-                    fairway_types::MAX_GROUNDING_POINTS
-                ),
-                self.grounding_points,
-            ));
-        }
-        Ok(())
+        crate::process_rate("rate_hz", self.rate_hz, plant_rate_hz)?;
+        Range::above(0.0)
+            .at_most(100.0)
+            .check("process_noise_q", self.process_noise_q)?;
+        let variance = Range::above(0.0).at_most(1e6);
+        variance.check("radar_var_m2", self.radar_var_m2)?;
+        variance.check("ais_position_var_m2", self.ais_position_var_m2)?;
+        Range::above(0.0)
+            .at_most(100.0)
+            .check("ais_sog_var_m2ps2", self.ais_sog_var_m2ps2)?;
+        Range::above(0.0)
+            .at_most(100.0)
+            .check("init_velocity_std_mps", self.init_velocity_std_mps)?;
+        Range::above(0.0)
+            .at_most(1e4)
+            .check("gate_chi2", self.gate_chi2)?;
+        Range::at_least(1)
+            .at_most(100)
+            .check("confirm_hits", self.confirm_hits)?;
+        Range::above(0.0)
+            .at_most(3600.0)
+            .check("tentative_drop_after_s", self.tentative_drop_after_s)?;
+        Range::above(0.0)
+            .at_most(3600.0)
+            .check("drop_after_s", self.drop_after_s)?;
+        Range::at_least(self.tentative_drop_after_s)
+            .at_most(self.drop_after_s)
+            .check("coast_after_s", self.coast_after_s)
+            .map_err(|e| e.because("from tentative_drop_after_s to drop_after_s"))?;
+        Range::above(0.0)
+            .at_most(1e5)
+            .check("grounding_radius_m", self.grounding_radius_m)?;
+        Range::at_least(0)
+            .at_most(fairway_types::MAX_GROUNDING_POINTS)
+            .check("grounding_points", self.grounding_points)
+            .map_err(|e| e.because("the wire capacity"))
     }
 }
 
@@ -343,6 +294,11 @@ mod tests {
         assert_eq!(t.validate(50.0).unwrap_err().key, "grounding_points");
         let t = TrackingConfig {
             coast_after_s: 40.0,
+            ..Default::default()
+        };
+        assert_eq!(t.validate(50.0).unwrap_err().key, "coast_after_s");
+        let t = TrackingConfig {
+            coast_after_s: 2.0,
             ..Default::default()
         };
         assert_eq!(t.validate(50.0).unwrap_err().key, "coast_after_s");

@@ -115,7 +115,7 @@ fn empty_waypoints_and_missing_chart_are_refused() {
 #[test]
 fn resolved_scenario_round_trips_through_toml() {
     let mut s = parse(&format!(
-        "{MINIMAL}[[targets]]\nid = 4\nspeed_mps = 3.0\nwaypoints = [{{ north_m = 5.0, east_m = 6.0 }}, {{ north_m = 7.0, east_m = 8.0, speed_mps = 2.0 }}]\n[disturbances.wind]\nspeed_mps = 10.0\ndirection_deg = 90.0\ngauss_markov = {{}}\n"
+        "{MINIMAL}[[targets]]\nid = 4\nspeed_mps = 3.0\nwaypoints = [{{ north_m = 500.0, east_m = 6.0 }}, {{ north_m = 700.0, east_m = 8.0, speed_mps = 2.0 }}]\n[disturbances.wind]\nspeed_mps = 10.0\ndirection_deg = 90.0\ngauss_markov = {{}}\n"
     ))
     .unwrap();
     s.apply(&Overrides {
@@ -148,6 +148,103 @@ fn garbage_never_panics() {
         "\u{0}",
     ] {
         assert!(parse(text).is_err());
+    }
+}
+
+/// The key and what was expected when `extra` is appended to the minimal file.
+fn refusal(extra: &str) -> (String, String) {
+    match parse(&format!("{MINIMAL}{extra}")) {
+        Err(ScenarioError::Invalid { key, expected, .. }) => (key, expected),
+        other => panic!("{extra:?}: expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn values_that_would_break_a_process_are_refused_with_their_key() {
+    for (extra, key, expected) in [
+        // Realtime guidance would sleep Duration::from_secs_f64(inf).
+        (
+            "[guidance]\nrate_hz = 0.0\n",
+            "guidance.rate_hz",
+            "plant_rate_hz",
+        ),
+        // The blend divides by the radius.
+        (
+            "[guidance]\nr_safety_m = 0.0\n",
+            "guidance.r_safety_m",
+            "0 < x",
+        ),
+        (
+            "[guidance]\nr_safety_m = 2500.0\n",
+            "guidance.r_safety_m",
+            "below d_safe_m",
+        ),
+        (
+            "[guidance]\ngive_way_range_m = 100.0\n",
+            "guidance.give_way_range_m",
+            "r_safety_m",
+        ),
+        // 1 / (rate * time_scale) overflows a Duration.
+        (
+            "[clock]\ntime_scale = 1e-300\n",
+            "clock.time_scale",
+            "0.001 <= x",
+        ),
+        (
+            "[clock]\nstall_timeout_s = 1e-9\n",
+            "clock.stall_timeout_s",
+            "1 <= x",
+        ),
+        // A period of 0 ns never advances the NMPC's schedule.
+        ("[nmpc]\ndt_s = 1e-12\n", "nmpc.dt_s", "plant step"),
+        // LOS refuses a pass angle of 0 when the controllers are built.
+        (
+            "[los]\npass_angle_deg = 0.0\n",
+            "los.pass_angle_deg",
+            "0 < x",
+        ),
+        ("[radar]\nrate_hz = 1e-300\n", "radar.rate_hz", "0.01 <= x"),
+        // Unstable at the observer's update interval: the observer would refuse to start.
+        (
+            "[observer]\ngamma_yaw_per_s = 5.0\nrate_hz = 2.0\n",
+            "observer.gamma_yaw_per_s",
+            "gamma * h < 2",
+        ),
+        (
+            "[evaluation]\nnear_miss_m = 10.0\n",
+            "evaluation.near_miss_m",
+            "collision_m",
+        ),
+        (
+            "[tracking]\ncoast_after_s = 1.0\n",
+            "tracking.coast_after_s",
+            "tentative",
+        ),
+        ("[chart]\npath = \"\"\n", "chart.path", "existing"),
+        (
+            "[[targets]]\nid = 1\nspeed_mps = 3.0\nstart = { north_m = 1e300, east_m = 0.0 }\n",
+            "targets[0].start.north_m",
+            "-2e7 <= x <= 2e7",
+        ),
+        (
+            "[[targets]]\nid = 1\nspeed_mps = 3.0\nstart = { north_m = 10.0, east_m = 0.0 }\n",
+            "targets[0].start",
+            "collision_m",
+        ),
+        (
+            "[[targets]]\nid = 0\nspeed_mps = 3.0\nstart = { north_m = 900.0, east_m = 0.0 }\n",
+            "targets[0].id",
+            "MMSI",
+        ),
+        (
+            "[disturbances.wind]\nspeed_mps = 5.0\ndirection_deg = 1e300\n",
+            "disturbances.wind.direction_deg",
+            "-360 <= x <= 360",
+        ),
+    ] {
+        let (k, e) = refusal(extra);
+        assert_eq!(k, key, "{extra:?}: {e}");
+        assert!(e.contains(expected), "{extra:?}: {e}");
     }
 }
 

@@ -83,18 +83,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("observer.gamma_sway_per_s"), "{e}");
-        // Valid on its own, unstable at 2 Hz: the observer refuses it when built.
-        let s = load("[observer]\ngamma_yaw_per_s = 5.0\nrate_hz = 2.0\n").unwrap();
+        // Unstable at 2 Hz: the scenario refuses it, and so does the observer on its own.
+        let text = format!("{BASE}[observer]\ngamma_yaw_per_s = 5.0\nrate_hz = 2.0\n");
+        let s = Scenario::parse(&text, Path::new("x.toml")).unwrap();
+        let e = s.validate(Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("observer.gamma_yaw_per_s"), "{e}");
         assert!(matches!(
             from_scenario(&s),
             Err(ObserverBuildError::Unstable { axis: 2, .. })
         ));
-        assert_eq!(
-            s.observer
-                .check_rate(s.clock.plant_rate_hz)
-                .unwrap_err()
-                .key,
-            "gamma_yaw_per_s"
-        );
     }
 }
