@@ -385,7 +385,8 @@ impl LosConfig {
     ///
     /// # Errors
     /// [`InvalidValue`]: `lookahead_m` in \[1, 1e4\] (K_p = 1 / Delta), `integral_gain` in
-    /// \[0, 1\], `acceptance_radius_m` in \[0, 1e4\], `pass_angle_deg` in (0, 180\].
+    /// \[0, 1\], `acceptance_radius_m` in \[0, 1e4\], `pass_angle_deg` in \[1, 180\] (a subnormal
+    /// angle is 0 in radians, which LOS refuses).
     pub fn validate(&self) -> Result<(), InvalidValue> {
         Range::at_least(1.0)
             .at_most(1e4)
@@ -396,7 +397,7 @@ impl LosConfig {
         Range::at_least(0.0)
             .at_most(1e4)
             .check("acceptance_radius_m", self.acceptance_radius_m)?;
-        Range::above(0.0)
+        Range::at_least(1.0)
             .at_most(180.0)
             .check("pass_angle_deg", self.pass_angle_deg)
     }

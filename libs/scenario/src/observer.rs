@@ -106,10 +106,11 @@ impl ObserverConfig {
     /// updates (the observer checks it again when it is built). Keys relative to `[observer]`.
     ///
     /// # Errors
-    /// [`InvalidValue`] for the first key out of range: gains in (0, 100\] /s, `rate_hz` in
+    /// [`InvalidValue`] for the first key out of range: gains in \[0.001, 100\] /s, `rate_hz` in
     /// \[0.01, `plant_rate_hz`\], bounds in (0, 1e7\], `settle_time_s` in \[0, 3600\].
     pub fn validate(&self, plant_rate_hz: f64) -> Result<(), InvalidValue> {
-        let gain = Range::above(0.0).at_most(100.0);
+        // Below 1e-3 /s the default settle time 5 / gamma is more than 80 min, or infinite.
+        let gain = Range::at_least(1e-3).at_most(100.0);
         gain.check("gamma_surge_per_s", self.gamma_surge_per_s)?;
         gain.check("gamma_sway_per_s", self.gamma_sway_per_s)?;
         gain.check("gamma_yaw_per_s", self.gamma_yaw_per_s)?;

@@ -197,11 +197,17 @@ fn values_that_would_break_a_process_are_refused_with_their_key() {
         ),
         // A period of 0 ns never advances the NMPC's schedule.
         ("[nmpc]\ndt_s = 1e-12\n", "nmpc.dt_s", "plant step"),
-        // LOS refuses a pass angle of 0 when the controllers are built.
+        // LOS refuses a pass angle of 0 rad (5e-324 deg is 0 rad) when the controllers are built.
         (
-            "[los]\npass_angle_deg = 0.0\n",
+            "[los]\npass_angle_deg = 5e-324\n",
             "los.pass_angle_deg",
-            "0 < x",
+            "1 <= x",
+        ),
+        // The default settle time 5 / gamma would be infinite.
+        (
+            "[observer]\ngamma_sway_per_s = 5e-324\n",
+            "observer.gamma_sway_per_s",
+            "0.001 <= x",
         ),
         ("[radar]\nrate_hz = 1e-300\n", "radar.rate_hz", "0.01 <= x"),
         // Unstable at the observer's update interval: the observer would refuse to start.

@@ -88,6 +88,16 @@ impl BaselinePorts {
     }
 }
 
+/// How the process is paced: every plant tick in lockstep; in realtime the controller's own
+/// `controller.rate_hz`, each wake using the newest state.
+pub fn pace(scenario: &Scenario) -> Pace {
+    Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        scenario.controller.rate_hz,
+        scenario.clock.time_scale,
+    )
+}
+
 /// Runs until the final tick or a stop request.
 ///
 /// # Errors
@@ -98,12 +108,7 @@ pub fn run(
     mut ports: BaselinePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    // Realtime: the controller's own period; each wake uses the newest state.
-    let pace = Pace::for_rate(
-        scenario.clock.mode == ClockMode::Lockstep,
-        scenario.controller.rate_hz,
-        scenario.clock.time_scale,
-    );
+    let pace = pace(scenario);
     PeriodicDriver::new(&ports.bus, pace)?
         .run(stop, |tick, health| ports.control(&mut ctl, health, tick))
 }

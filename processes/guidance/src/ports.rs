@@ -201,7 +201,8 @@ impl GuidanceNode {
         (reference, colreg_status(&out.encounters))
     }
 
-    fn due(&self, sim_time_ns: u64) -> bool {
+    /// Whether a step is due at `sim_time_ns` (guidance runs at `guidance.rate_hz`).
+    pub fn due(&self, sim_time_ns: u64) -> bool {
         self.schedule.due(sim_time_ns)
     }
 }
@@ -264,6 +265,15 @@ impl GuidancePorts {
     }
 }
 
+/// How the process is paced: every plant tick in lockstep; in realtime `guidance.rate_hz`.
+pub fn pace(scenario: &Scenario) -> Pace {
+    Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        scenario.guidance.rate_hz,
+        scenario.clock.time_scale,
+    )
+}
+
 /// Runs until the final tick or a stop request.
 ///
 /// # Errors
@@ -274,11 +284,7 @@ pub fn run(
     mut ports: GuidancePorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let pace = Pace::for_rate(
-        scenario.clock.mode == ClockMode::Lockstep,
-        scenario.guidance.rate_hz,
-        scenario.clock.time_scale,
-    );
+    let pace = pace(scenario);
     PeriodicDriver::new(&ports.bus, pace)?.run(stop, |tick, health| {
         Ok(ports.step(&mut node, health, tick)?.map(|h| h.sim_time_ns))
     })

@@ -120,6 +120,16 @@ impl NmpcPorts {
     }
 }
 
+/// How the process is paced: every plant tick in lockstep; in realtime ten wakes per simulated
+/// second, solving when due and forwarding the baseline in between while it is in charge.
+pub fn pace(scenario: &Scenario) -> Pace {
+    Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        10.0,
+        scenario.clock.time_scale,
+    )
+}
+
 /// Runs until the final tick or a stop request.
 ///
 /// # Errors
@@ -130,13 +140,7 @@ pub fn run(
     mut ports: NmpcPorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    // Realtime: wake ten times per simulated second, solve when due, and forward the
-    // baseline in between while it is in charge.
-    let pace = Pace::for_rate(
-        scenario.clock.mode == ClockMode::Lockstep,
-        10.0,
-        scenario.clock.time_scale,
-    );
+    let pace = pace(scenario);
     PeriodicDriver::new(&ports.bus, pace)?
         .run(stop, |tick, health| ports.cycle(&mut ctl, health, tick))
 }

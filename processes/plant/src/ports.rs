@@ -96,6 +96,36 @@ impl PlantPorts {
     }
 }
 
+/// The plant's schedule: its step, the scenario's last tick and the wall-clock periods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlantPacing {
+    /// Plant step \[ns\].
+    pub dt_ns: u64,
+    /// Scenario duration \[ns\].
+    pub duration_ns: u64,
+    /// The final tick (the first at or after the duration).
+    pub last_tick: u64,
+    /// Realtime: wall time per step, `dt / time_scale`.
+    pub wall_period: Duration,
+    /// Lockstep: how long the plant waits for a silent participant.
+    pub stall_timeout: Duration,
+}
+
+impl PlantPacing {
+    /// The schedule of `scenario` (validated: the durations are finite and positive).
+    pub fn of(scenario: &Scenario) -> Self {
+        let dt_ns = (scenario.plant_dt_s() * 1e9).round() as u64;
+        let duration_ns = (scenario.duration_s * 1e9).round() as u64;
+        Self {
+            dt_ns,
+            duration_ns,
+            last_tick: duration_ns.div_ceil(dt_ns),
+            wall_period: Duration::from_secs_f64(scenario.plant_dt_s() / scenario.clock.time_scale),
+            stall_timeout: Duration::from_secs_f64(scenario.clock.stall_timeout_s),
+        }
+    }
+}
+
 /// Runs the scenario to its end (or a stop request).
 ///
 /// Lockstep: publish tick k, wait for `participants`, take the command, step. Realtime: step on
@@ -111,9 +141,13 @@ pub fn run(
     stop: &AtomicBool,
 ) -> Result<(), PlantRunError> {
     let mut health = HealthReporter::new(&ports.bus)?;
-    let dt_ns = (scenario.plant_dt_s() * 1e9).round() as u64;
-    let duration_ns = (scenario.duration_s * 1e9).round() as u64;
-    let last_tick = duration_ns.div_ceil(dt_ns);
+    let PlantPacing {
+        dt_ns,
+        duration_ns,
+        last_tick,
+        wall_period,
+        stall_timeout,
+    } = PlantPacing::of(scenario);
     let lockstep = scenario.clock.mode == ClockMode::Lockstep;
     let mode = if lockstep {
         WireClock::Lockstep
@@ -121,11 +155,7 @@ pub fn run(
         WireClock::Realtime
     };
     let mut coordinator = if lockstep {
-        let c = LockstepCoordinator::new(
-            &ports.bus,
-            participants,
-            Duration::from_secs_f64(scenario.clock.stall_timeout_s),
-        )?;
+        let c = LockstepCoordinator::new(&ports.bus, participants, stall_timeout)?;
         tracing::info!("lockstep: waiting for {:?}", c.expected());
         Some(c)
     } else {
@@ -135,7 +165,6 @@ pub fn run(
         c.wait_ready(stop)?;
     }
     health.set_state(HealthState::Running);
-    let wall_period = Duration::from_secs_f64(scenario.plant_dt_s() / scenario.clock.time_scale);
     let start = Instant::now();
     loop {
         let cycle = Instant::now();

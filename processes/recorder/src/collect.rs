@@ -1,5 +1,6 @@
 //! Turns received samples into [`RunData`] for the summary and the plots (no IPC here).
 
+use crate::metrics::Thresholds;
 use crate::run_data::{
     EncounterSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack, TrackFix,
 };
@@ -12,6 +13,17 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 
 const NS: f64 = 1e-9;
+
+/// The summary's pass/fail lines: the scenario's `[evaluation]`.
+pub fn thresholds(scenario: &Scenario) -> Thresholds {
+    let e = &scenario.evaluation;
+    Thresholds {
+        collision_m: e.collision_m,
+        near_miss_m: e.near_miss_m,
+        min_cpa_m: e.min_cpa_m,
+        goal_radius_m: e.goal_radius_m,
+    }
+}
 
 /// Health statistics of one process, as reported in `summary.json` under `processes`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]

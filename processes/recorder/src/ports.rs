@@ -4,7 +4,7 @@
 use crate::collect::Collector;
 use crate::controller_stats;
 use crate::log::{LogHeader, LogWriteError, McapLog, PendingMessage, TickOrderer, TopicDef};
-use crate::metrics::{summarize, Thresholds};
+use crate::metrics::summarize;
 use crate::plots::{plot_states, plot_trajectory_on_chart};
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::lockstep::LockstepParticipant;
@@ -361,14 +361,7 @@ fn write_outputs(
             "colregs: {colregs_skipped} classification samples skipped (bad code or time)"
         );
     }
-    let e = &scenario.evaluation;
-    let thresholds = Thresholds {
-        collision_m: e.collision_m,
-        near_miss_m: e.near_miss_m,
-        min_cpa_m: e.min_cpa_m,
-        goal_radius_m: e.goal_radius_m,
-    };
-    let summary = summarize(&run, &thresholds);
+    let summary = summarize(&run, &crate::collect::thresholds(scenario));
     let mut json = serde_json::to_value(&summary).unwrap_or_default();
     if let Some(obj) = json.as_object_mut() {
         obj.insert(

@@ -79,6 +79,15 @@ impl TrackingPorts {
     }
 }
 
+/// How the process is paced: every plant tick in lockstep; in realtime `tracking.rate_hz`.
+pub fn pace(scenario: &Scenario) -> Pace {
+    Pace::for_rate(
+        scenario.clock.mode == ClockMode::Lockstep,
+        scenario.tracking.rate_hz,
+        scenario.clock.time_scale,
+    )
+}
+
 /// Runs until the final tick or a stop request.
 ///
 /// # Errors
@@ -89,11 +98,7 @@ pub fn run(
     mut ports: TrackingPorts,
     stop: &AtomicBool,
 ) -> Result<(), BusError> {
-    let pace = Pace::for_rate(
-        scenario.clock.mode == ClockMode::Lockstep,
-        scenario.tracking.rate_hz,
-        scenario.clock.time_scale,
-    );
+    let pace = pace(scenario);
     PeriodicDriver::new(&ports.bus, pace)?.run(stop, |_, health| {
         Ok(ports.step(&mut node, health)?.map(|h| h.sim_time_ns))
     })
