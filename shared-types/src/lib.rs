@@ -267,24 +267,43 @@ impl TargetShips {
     }
 }
 
-/// Which part of guidance is in charge of the reference.
+/// Which part of guidance is in charge of the reference. Zero is `None`, so a zeroed reference
+/// does not read as path following.
 #[repr(u32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GuidanceMode {
+    /// No mode: not a reference guidance or the baseline produced.
+    None = 0,
     /// Plain path following (LOS).
-    PathFollowing = 0,
+    PathFollowing = 1,
     /// Collision avoidance field in charge.
-    CollisionAvoidance = 1,
+    CollisionAvoidance = 2,
     /// Anti-grounding field in charge.
-    AntiGrounding = 2,
+    AntiGrounding = 3,
     /// Path finished: hold position / stop.
-    Finished = 3,
+    Finished = 4,
+}
+
+impl GuidanceMode {
+    /// Every mode, in numeric order.
+    pub const ALL: [GuidanceMode; 5] = [
+        Self::None,
+        Self::PathFollowing,
+        Self::CollisionAvoidance,
+        Self::AntiGrounding,
+        Self::Finished,
+    ];
+
+    /// Decodes a mode sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Self::ALL.get(v as usize).copied()
+    }
 }
 
 /// Guidance reference for the controllers (`fairway/guidance`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
-#[type_name("fairway::GuidanceReference/v1")]
+#[type_name("fairway::GuidanceReference/v2")]
 pub struct GuidanceReference {
     /// Desired heading \[rad\].
     pub heading_des_rad: f64,
@@ -517,28 +536,51 @@ fn serialize_plan_points<S: serde::Serializer>(
     serializer.collect_seq(points.iter())
 }
 
-/// NMPC solver outcome of [`NmpcStatus::solver_status`].
+/// NMPC solver outcome of [`NmpcStatus::solver_status`]. Zero is `NotRun`, so a zeroed status
+/// never reads as a solution.
 #[repr(u32)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverOutcome {
-    /// Solved to tolerance.
-    Solved = 0,
-    /// Solved to reduced tolerance (applied).
-    AlmostSolved = 1,
-    /// Primal or dual infeasible (not applied).
-    Infeasible = 2,
-    /// Iteration or time limit (not applied).
-    Limit = 3,
-    /// Numerical error or anything else (not applied).
-    Failed = 4,
     /// No solve this step (fallback active or no data yet).
-    NotRun = 5,
+    NotRun = 0,
+    /// Solved to tolerance.
+    Solved = 1,
+    /// Solved to reduced tolerance (applied).
+    AlmostSolved = 2,
+    /// Primal or dual infeasible (not applied).
+    Infeasible = 3,
+    /// Iteration or time limit (not applied).
+    Limit = 4,
+    /// Numerical error or anything else (not applied).
+    Failed = 5,
+}
+
+impl SolverOutcome {
+    /// Every outcome, in numeric order.
+    pub const ALL: [SolverOutcome; 6] = [
+        Self::NotRun,
+        Self::Solved,
+        Self::AlmostSolved,
+        Self::Infeasible,
+        Self::Limit,
+        Self::Failed,
+    ];
+
+    /// Decodes an outcome sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Self::ALL.get(v as usize).copied()
+    }
+
+    /// Whether the solution is applied: solved, to full or to reduced tolerance.
+    pub fn is_solution(self) -> bool {
+        matches!(self, Self::Solved | Self::AlmostSolved)
+    }
 }
 
 /// NMPC status (`fairway/nmpc/status`), one per solve.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend, Serialize)]
-#[type_name("fairway::NmpcStatus/v1")]
+#[type_name("fairway::NmpcStatus/v2")]
 pub struct NmpcStatus {
     /// Wall time of the solve \[ns\].
     pub solve_time_ns: u64,
@@ -895,6 +937,31 @@ mod tests {
             assert_eq!(ProcessRole::from_u32(role as u32), Some(role));
         }
         assert_eq!(ProcessRole::from_u32(99), None);
+    }
+
+    #[test]
+    fn zeroed_samples_read_as_nothing_happened() {
+        assert_eq!(
+            SolverOutcome::from_u32(NmpcStatus::default().solver_status),
+            Some(SolverOutcome::NotRun)
+        );
+        assert!(!SolverOutcome::NotRun.is_solution());
+        assert_eq!(
+            GuidanceMode::from_u32(GuidanceReference::default().mode),
+            Some(GuidanceMode::None)
+        );
+        assert_eq!(
+            ControllerKind::from_u32(ControlCommand::default().source),
+            Some(ControllerKind::None)
+        );
+        for o in SolverOutcome::ALL {
+            assert_eq!(SolverOutcome::from_u32(o as u32), Some(o));
+        }
+        for m in GuidanceMode::ALL {
+            assert_eq!(GuidanceMode::from_u32(m as u32), Some(m));
+        }
+        assert_eq!(SolverOutcome::from_u32(6), None);
+        assert_eq!(GuidanceMode::from_u32(5), None);
     }
 
     #[test]

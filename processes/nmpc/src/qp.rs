@@ -72,7 +72,7 @@ pub fn outcome_of(status: SolverStatus) -> SolverOutcome {
 
 /// Whether an outcome's solution is applied.
 pub fn applies(outcome: SolverOutcome) -> bool {
-    matches!(outcome, SolverOutcome::Solved | SolverOutcome::AlmostSolved)
+    outcome.is_solution()
 }
 
 /// clarabel settings for in-place updates.

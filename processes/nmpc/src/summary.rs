@@ -85,7 +85,7 @@ pub struct NmpcSummary {
 /// ```
 /// use fairway_nmpc::summary::summarize;
 /// use fairway_types::{ControllerKind, NmpcStatus, SolverOutcome};
-/// let ok = NmpcStatus { solve_time_ns: 1_000_000, iterations: 6, in_charge: ControllerKind::Nmpc as u32, ..Default::default() };
+/// let ok = NmpcStatus { solver_status: SolverOutcome::Solved as u32, solve_time_ns: 1_000_000, iterations: 6, in_charge: ControllerKind::Nmpc as u32, ..Default::default() };
 /// let bad = NmpcStatus { solver_status: SolverOutcome::Infeasible as u32, in_charge: ControllerKind::Pid as u32, ..ok };
 /// let s = summarize(&[ok, ok, bad]);
 /// assert_eq!((s.failures, s.fallback_steps, s.iterations.max), (1, 1, 6));
@@ -101,8 +101,7 @@ pub fn summarize(statuses: &[NmpcStatus]) -> NmpcSummary {
     let failures = ran
         .iter()
         .filter(|s| {
-            s.solver_status != SolverOutcome::Solved as u32
-                && s.solver_status != SolverOutcome::AlmostSolved as u32
+            !SolverOutcome::from_u32(s.solver_status).is_some_and(SolverOutcome::is_solution)
         })
         .count() as u32;
     let fallback_steps = statuses

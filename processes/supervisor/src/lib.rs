@@ -7,13 +7,19 @@
 //! what dead nodes left in shared memory and checks that no file of the run's prefix remains.
 //!
 //! The plan ([`RunPlan`]) is plain data, built without side effects, so tests check which
-//! processes a scenario needs without starting any.
+//! processes a scenario needs without starting any. A run goes [`resolve_scenario`] (bad input:
+//! exit 2), [`plan`] and [`prepare_out_dir`], then [`supervise`] with its [`monitor`], which
+//! returns the [`RunRecord`] written to `run.json` and the exit code; `src/main.rs` only parses
+//! the command line and prints.
 
 #![warn(missing_docs)]
 
+pub mod monitor;
 pub mod progress;
 
-use fairway_scenario::{ControllerName, Scenario};
+use fairway_scenario::{ControllerName, Overrides, Scenario, ScenarioError};
+use fairway_transport::cli::EXIT_FAILURE;
+use fairway_transport::Bus;
 use fairway_types::ProcessRole;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -104,6 +110,129 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
         scenario_file,
         processes,
     }
+}
+
+/// Exit code after Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// The scenario of a run: `file` loaded, the command-line `overrides` applied, and validated
+/// again (an override may be out of range).
+///
+/// # Errors
+/// [`ScenarioError`] naming the file and the key: bad input, exit 2.
+pub fn resolve_scenario(file: &Path, overrides: &Overrides) -> Result<Scenario, ScenarioError> {
+    let mut scenario = Scenario::load(file)?;
+    scenario.apply(overrides);
+    scenario.validate(file)?;
+    Ok(scenario)
+}
+
+/// The output folder, absolute: `out`, or `out/<scenario name>` under the working directory.
+pub fn out_dir_for(scenario: &Scenario, out: Option<&Path>) -> PathBuf {
+    let dir = out.map_or_else(
+        || PathBuf::from("out").join(&scenario.name),
+        Path::to_path_buf,
+    );
+    std::path::absolute(&dir).unwrap_or(dir)
+}
+
+/// What the supervisor records of a run in `DIR/run.json`.
+#[derive(Debug)]
+pub struct RunRecord {
+    /// The run's iceoryx2 prefix.
+    pub prefix: String,
+    /// How it ended, or why it could not start.
+    pub outcome: Result<RunOutcome, SupervisorError>,
+    /// Wall time from the start of the first process to the end of the clean-up \[s\].
+    pub wall_time_s: f64,
+    /// Shared-memory files of the prefix that could not be removed (0 after a clean run).
+    pub shared_memory_left: usize,
+}
+
+impl RunRecord {
+    /// `run.json`: prefix, outcome (`completed`, `interrupted`, `failed: why`), wall time and
+    /// shared-memory files left.
+    pub fn to_json(&self) -> String {
+        let outcome = match &self.outcome {
+            Ok(RunOutcome::Completed) => "completed".to_string(),
+            Ok(RunOutcome::Interrupted) => "interrupted".to_string(),
+            Ok(RunOutcome::Failed(why)) => format!("failed: {why}"),
+            Err(e) => format!("failed: {e}"),
+        };
+        let record = serde_json::json!({
+            "prefix": self.prefix,
+            "outcome": outcome,
+            "wall_time_s": self.wall_time_s,
+            "shared_memory_left": self.shared_memory_left,
+        });
+        serde_json::to_string_pretty(&record).unwrap_or_default() + "\n"
+    }
+
+    /// The process exit code: 0 completed, 130 interrupted, 1 failed.
+    pub fn exit_code(&self) -> i32 {
+        match self.outcome {
+            Ok(RunOutcome::Completed) => 0,
+            Ok(RunOutcome::Interrupted) => EXIT_INTERRUPTED,
+            Ok(RunOutcome::Failed(_)) | Err(_) => EXIT_FAILURE,
+        }
+    }
+
+    /// The line the supervisor ends with, pointing at the outputs in `out_dir`.
+    pub fn message(&self, out_dir: &Path) -> String {
+        match &self.outcome {
+            Ok(RunOutcome::Completed) => format!(
+                "fairway: done in {:.1} s wall; summary: {}",
+                self.wall_time_s,
+                out_dir.join("summary.json").display()
+            ),
+            Ok(RunOutcome::Interrupted) => format!(
+                "fairway: interrupted; partial outputs in {}",
+                out_dir.display()
+            ),
+            Ok(RunOutcome::Failed(why)) => format!(
+                "fairway: run failed: {why}; logs in {}",
+                out_dir.join("logs").display()
+            ),
+            Err(e) => format!("fairway: {e}"),
+        }
+    }
+}
+
+/// Runs a prepared `plan` of a scenario of `duration_s` with the binaries of `bin_dir`: starts
+/// the processes, shows progress (unless `progress` is false) and watches heartbeats until the
+/// run ends, removes what it left in shared memory and writes `run.json` (a failure to write it
+/// is logged).
+pub fn supervise(
+    plan: &RunPlan,
+    duration_s: f64,
+    bin_dir: &Path,
+    progress: bool,
+    stop: &AtomicBool,
+) -> RunRecord {
+    let started = Instant::now();
+    let outcome = {
+        // The supervisor's own node lives only while the run does, so clean-up can check that
+        // nothing of the prefix is left.
+        let bus = Bus::new(ProcessRole::Supervisor, &plan.prefix);
+        let mut monitor = monitor::Monitor::new(&bus, duration_s, progress);
+        let result = execute(plan, bin_dir, stop, || monitor.wait());
+        monitor.finish();
+        result
+    };
+    let left = clean_shared_memory(&plan.prefix);
+    if !left.is_empty() {
+        tracing::error!("could not remove {left:?}");
+    }
+    let record = RunRecord {
+        prefix: plan.prefix.clone(),
+        outcome,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        shared_memory_left: left.len(),
+    };
+    if let Err(e) = std::fs::write(plan.out_dir.join("run.json"), record.to_json()) {
+        tracing::warn!("cannot write run.json: {e}");
+    }
+    record
 }
 
 /// How a run ended.
@@ -214,10 +343,14 @@ pub fn execute(
             }
         }
     }
-    Ok(supervise(&mut running, stop, &mut on_wait))
+    Ok(watch_until_done(&mut running, stop, &mut on_wait))
 }
 
-fn supervise(running: &mut [Running], stop: &AtomicBool, on_wait: &mut impl FnMut()) -> RunOutcome {
+fn watch_until_done(
+    running: &mut [Running],
+    stop: &AtomicBool,
+    on_wait: &mut impl FnMut(),
+) -> RunOutcome {
     // After the plant ends the scenario the others get this long to write their outputs.
     const FINISH_GRACE: Duration = Duration::from_secs(120);
     let mut plant_done_at: Option<Instant> = None;
@@ -396,6 +529,48 @@ mod tests {
                 "recorder,tracking,guidance,observer,baseline,nmpc"
             );
         }
+    }
+
+    #[test]
+    fn records_give_the_exit_codes_of_the_contract() {
+        let record = |outcome| RunRecord {
+            prefix: "fwtest_".into(),
+            outcome,
+            wall_time_s: 1.5,
+            shared_memory_left: 0,
+        };
+        let out = Path::new("/tmp/out");
+        let done = record(Ok(RunOutcome::Completed));
+        assert_eq!(done.exit_code(), 0);
+        assert!(done.message(out).contains("/tmp/out/summary.json"));
+        let json: serde_json::Value = serde_json::from_str(&done.to_json()).unwrap();
+        assert_eq!(json["outcome"], "completed");
+        assert_eq!(json["shared_memory_left"], 0);
+        assert_eq!(record(Ok(RunOutcome::Interrupted)).exit_code(), 130);
+        let failed = record(Ok(RunOutcome::Failed("plant exited with status 1".into())));
+        assert_eq!(failed.exit_code(), 1);
+        assert!(failed.to_json().contains("failed: plant exited"));
+        let missing = record(Err(SupervisorError::MissingBinary(
+            "/x/fairway-plant".into(),
+        )));
+        assert_eq!(missing.exit_code(), 1);
+    }
+
+    #[test]
+    fn overrides_are_validated_like_the_file() {
+        let dir = std::env::temp_dir().join(format!("fw-sup-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("t.toml");
+        std::fs::write(&file, scenario().to_toml()).unwrap();
+        let s = resolve_scenario(&file, &Overrides::default()).unwrap();
+        assert_eq!(out_dir_for(&s, None), std::path::absolute("out/t").unwrap());
+        let slow = Overrides {
+            time_scale: Some(1e-9),
+            ..Default::default()
+        };
+        let e = resolve_scenario(&file, &slow).unwrap_err().to_string();
+        assert!(e.contains("clock.time_scale"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
