@@ -3,28 +3,10 @@
 
 use std::path::PathBuf;
 
-/// Set to 1 to let a test whose real data is missing pass as skipped instead of failing.
-pub const ALLOW_MISSING: &str = "FAIRWAY_ALLOW_MISSING_DATA";
-
-/// `shared/data/charts/<name>` beside the checkout. Missing, the test fails, unless
-/// `FAIRWAY_ALLOW_MISSING_DATA=1` allows the skip: then `None`, with the reason printed. A
-/// chart that is there must load.
+/// `shared/data/charts/<name>` beside the checkout, under the one missing-data rule
+/// (`fairway_testdata::shared_data`). A chart that is there must load.
 pub fn chart_path(name: &str) -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/charts");
-    let p = dir.join(name);
-    if p.exists() {
-        return Some(p);
-    }
-    let why = format!(
-        "{} is missing (the real charts live in ../shared/data beside the checkout)",
-        p.display()
-    );
-    if std::env::var(ALLOW_MISSING).is_ok_and(|v| v == "1") {
-        println!("SKIPPED: {why}; {ALLOW_MISSING}=1 allows it");
-        None
-    } else {
-        panic!("{why}; set {ALLOW_MISSING}=1 to skip the tests that need it");
-    }
+    fairway_testdata::shared_data(&format!("charts/{name}"))
 }
 
 /// A deterministic cloud of `n` points in a box, `[north_m, east_m]`.
