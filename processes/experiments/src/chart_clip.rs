@@ -305,7 +305,29 @@ fn write_layer(
     writer
         .write_shape_and_record(&polygon, &record)
         .map_err(|e| io_err(&shp, e))?;
-    Ok(())
+    drop(writer);
+    stamp_source_date(&source.with_extension("dbf"), &shp.with_extension("dbf"))
+}
+
+/// A dBase header holds the date of its last update (bytes 1-3: years since 1900, month, day),
+/// which the writer sets to today. The clip takes the source's date instead (1980-01-01 when the
+/// source has no table), so the same source and box give the same bytes on any day.
+fn stamp_source_date(source_dbf: &Path, out_dbf: &Path) -> Result<(), ClipError> {
+    use std::io::{Read, Seek, SeekFrom, Write};
+    let mut date = [80u8, 1, 1];
+    if let Ok(mut f) = std::fs::File::open(source_dbf) {
+        let mut head = [0u8; 4];
+        if f.read_exact(&mut head).is_ok() {
+            date.copy_from_slice(&head[1..4]);
+        }
+    }
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(out_dbf)
+        .map_err(|e| io_err(out_dbf, e))?;
+    f.seek(SeekFrom::Start(1))
+        .and_then(|_| f.write_all(&date))
+        .map_err(|e| io_err(out_dbf, e))
 }
 
 /// Clips the seacharts chart at `src` to `bounds` (in the chart's own metric frame) and writes
