@@ -83,3 +83,102 @@ fn batch_resolves_its_folders_against_the_caller_and_fails_on_a_bad_selection() 
     assert!(stderr(&r).contains("no scenario files"), "{}", stderr(&r));
     assert!(!trips.join("out/batch/empty").exists());
 }
+
+/// `scripts/slurm/submit.sh` against a stand-in `sbatch` that records its calls: one array of
+/// `--shards` tasks, then a merge that waits for the whole array; and `batch.sbatch` run as
+/// task 1 of 2 runs exactly its shard.
+#[test]
+fn slurm_submits_one_array_and_a_merge_that_waits_for_it_and_a_task_runs_its_shard() {
+    let dir = out_dir("scripts-slurm");
+    let scenarios = dir.join("scenarios");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    for name in ["a.toml", "b.toml", "c.toml"] {
+        short_scenario(&scenarios, name);
+    }
+    let fake = dir.join("fake-bin");
+    std::fs::create_dir_all(&fake).unwrap();
+    let log = dir.join("sbatch-calls.txt");
+    let sbatch = fake.join("sbatch");
+    std::fs::write(
+        &sbatch,
+        format!(
+            "#!/bin/sh\necho \"$*\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((n + 40));cluster\"\n",
+            log.display(),
+            log.display()
+        ),
+    )
+    .unwrap();
+    Command::new("chmod")
+        .arg("+x")
+        .arg(&sbatch)
+        .status()
+        .unwrap();
+    let path = format!(
+        "{}:{}",
+        fake.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = dir.join("out");
+    let submit = |args: &[&str]| {
+        Command::new(repo_root().join("scripts/slurm/submit.sh"))
+            .args(args)
+            .env("FAIRWAY_BIN_DIR", bin_dir())
+            .env("PATH", &path)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let r = submit(&[
+        "scenarios",
+        "--out",
+        "out",
+        "--shards",
+        "2",
+        "--",
+        "--partition=p",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        stdout.contains("array job 41 (2 shards), merge job 42"),
+        "{stdout}"
+    );
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let calls: Vec<&str> = calls.lines().collect();
+    assert_eq!(calls.len(), 2, "{calls:?}");
+    assert!(calls[0].contains("--array=0-1") && calls[0].ends_with("scripts/slurm/batch.sbatch"));
+    assert!(calls[0].contains("--partition=p") && calls[1].contains("--partition=p"));
+    assert!(
+        calls[1].contains("--dependency=afterany:41"),
+        "{}",
+        calls[1]
+    );
+    assert!(calls[1].contains("--merge-only") && calls[1].contains(&*out.display().to_string()));
+
+    let bad = submit(&["scenarios", "--shards", "0", "--out", "out"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    let no_out = submit(&["scenarios"]);
+    assert_eq!(no_out.status.code(), Some(2), "{}", stderr(&no_out));
+    assert!(stderr(&no_out).contains("--out"), "{}", stderr(&no_out));
+
+    // task 1 of 2 runs the sorted files with index % 2 == 1: b.toml only
+    let task = Command::new(repo_root().join("scripts/slurm/batch.sbatch"))
+        .env("FAIRWAY_SCENARIOS", &scenarios)
+        .env("FAIRWAY_OUT", &out)
+        .env("FAIRWAY_BIN_DIR", bin_dir())
+        .env("FAIRWAY_ROOT", repo_root())
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(task.status.success(), "{}", stderr(&task));
+    let mut runs: Vec<String> = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    runs.sort();
+    assert_eq!(runs.len(), 1, "{runs:?}");
+    assert!(runs[0].starts_with('b'), "{runs:?}");
+    assert!(out.join("shard-1-of-2/summary.csv").is_file());
+}
