@@ -182,3 +182,64 @@ fn slurm_submits_one_array_and_a_merge_that_waits_for_it_and_a_task_runs_its_sha
     assert!(runs[0].starts_with('b'), "{runs:?}");
     assert!(out.join("shard-1-of-2/summary.csv").is_file());
 }
+
+/// `bench-pipeline.sh`: `--help` answers, `--json` is one document with the figures per
+/// scenario, and a run that fails stops it with the run's status and the reason on stderr.
+#[test]
+fn bench_pipeline_prints_json_and_fails_loudly() {
+    let dir = out_dir("scripts-bench-pipeline");
+    short_scenario(&dir, "short.toml");
+    let help = script("bench-pipeline.sh", &dir, &["--help"]);
+    assert!(help.status.success(), "{}", stderr(&help));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--runs N"));
+
+    let r = script(
+        "bench-pipeline.sh",
+        &dir,
+        &[
+            "--runs",
+            "1",
+            "--no-realtime",
+            "--scenario",
+            "short.toml",
+            "--json",
+        ],
+    );
+    assert!(r.status.success(), "{}", stderr(&r));
+    let doc: serde_json::Value = serde_json::from_slice(&r.stdout).expect("one JSON document");
+    let short = &doc["scenarios"]["short"];
+    for key in [
+        "lockstep_speedup",
+        "lockstep_speedup_incl_startup",
+        "pid_only_lockstep_speedup",
+    ] {
+        let p50 = short[key]["p50"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key}: {doc}"));
+        assert!(
+            p50 > 0.0 && p50 <= short[key]["max"].as_f64().unwrap(),
+            "{doc}"
+        );
+    }
+    assert_eq!(short["sim_time_s"], 10.0, "{doc}");
+
+    let text = std::fs::read_to_string(dir.join("short.toml")).unwrap();
+    std::fs::write(
+        dir.join("broken.toml"),
+        text.replace("duration_s = 10.0", "duration_s = -1.0"),
+    )
+    .unwrap();
+    let bad = script(
+        "bench-pipeline.sh",
+        &dir,
+        &["--runs", "1", "--no-realtime", "--scenario", "broken.toml"],
+    );
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("run broken-full-1 failed") && stderr(&bad).contains("duration_s"),
+        "{}",
+        stderr(&bad)
+    );
+    let unknown = script("bench-pipeline.sh", &dir, &["5"]);
+    assert_eq!(unknown.status.code(), Some(2), "{}", stderr(&unknown));
+}
