@@ -4,8 +4,9 @@
 //! - [`kf`]: the constant-velocity Kalman filter on `[N, E, V_N, V_E]`;
 //! - [`tracker`]: association (AIS by MMSI, radar by gated global nearest neighbour), one
 //!   track per target across both sensors, track status and management, fixed capacity;
-//! - [`nmea`]: `!AIVDM` / `!AIVDO` sentences to position reports (for real receivers and logs;
-//!   the plant's AIS model publishes reports already in the metric frame);
+//! - [`nmea`]: `!AIVDM` / `!AIVDO` sentences to position reports, the `fairway-nmea` library
+//!   re-exported (for real receivers and logs; the plant's AIS model publishes reports
+//!   already in the metric frame);
 //! - [`grounding`]: the k closest points of distinct hazards within a radius;
 //! - [`TrackingNode`]: all of it on one schedule, as the process runs it, with no IPC;
 //! - [`ports`]: the adapter to the bus (`fairway/tracks`, `fairway/hazards`).
@@ -25,9 +26,10 @@
 
 pub mod grounding;
 pub mod kf;
-pub mod nmea;
 pub mod ports;
 pub mod tracker;
+
+pub use fairway_nmea as nmea;
 
 use fairway_model::schedule::RateGrid;
 use fairway_scenario::Scenario;
