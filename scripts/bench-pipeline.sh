@@ -7,15 +7,19 @@
 # Wall time is the recorder's (first tick to final tick), so process start-up is excluded;
 # the supervisor's total is reported beside it.
 #
-#   scripts/bench-pipeline.sh [RUNS] > bench.json
+#   scripts/bench-pipeline.sh [RUNS] > bench.json     (RUNS: default 5; -h, --help: this text)
 #
 # A run that fails stops the benchmark with the supervisor's output on stderr and its exit
 # status (2 bad input, 1 failure).
 set -euo pipefail
+case "${1:-}" in
+  -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+esac
+[ $# -le 1 ] || { echo "error: one argument at most, RUNS (see --help)" >&2; exit 2; }
 # shellcheck source=scripts/build-lib.sh
 source "$(dirname "$0")/build-lib.sh"
 runs=${1:-5}
-[[ $runs =~ ^[1-9][0-9]*$ ]] || { echo "error: RUNS: expected a number >= 1, found $runs" >&2; exit 2; }
+[[ $runs =~ ^[1-9][0-9]*$ ]] || { echo "error: RUNS: expected a number >= 1, found $runs (see --help)" >&2; exit 2; }
 fairway_build bench-pipeline
 scenarios=$fairway_root/config/scenarios
 tmp=$(mktemp -d)

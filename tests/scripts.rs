@@ -83,3 +83,14 @@ fn batch_resolves_its_folders_against_the_caller_and_fails_on_a_bad_selection() 
     assert!(stderr(&r).contains("no scenario files"), "{}", stderr(&r));
     assert!(!trips.join("out/batch/empty").exists());
 }
+
+#[test]
+fn bench_pipeline_help_exits_0_and_a_bad_count_2() {
+    let here = out_dir("scripts-bench-help");
+    let r = script("bench-pipeline.sh", &here, &["--help"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("bench-pipeline.sh [RUNS]"));
+    let r = script("bench-pipeline.sh", &here, &["many"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("RUNS"), "{}", stderr(&r));
+}

@@ -6,7 +6,8 @@
 //! chart-bench [--json] [--chart PATH]... [--queries N] [--builds N] [--draft M] [--ukc M] [--seed S]
 //! ```
 //!
-//! Without `--chart` it runs the Ålesund seacharts layers (and, with the `gdal` feature, NOAA's
+//! `--chart` takes what a scenario's `[chart] path` takes, and also an S-57 cell's folder (the
+//! one `.000` base cell in it, with its updates beside it). Without `--chart` it runs the Ålesund seacharts layers (and, with the `gdal` feature, NOAA's
 //! US5WA22M) from `../shared/data` beside the checkout. Queries go to points drawn uniformly
 //! in the chart's bounds (water and land alike), each timed on its own.
 
@@ -18,6 +19,22 @@ use std::time::Instant;
 use fairway_charts::{Chart, ChartOptions};
 use serde_json::{json, Value};
 
+const USAGE: &str = "\
+usage: chart-bench [--json] [--chart PATH]... [--queries N] [--builds N] [--draft M] [--ukc M] [--seed S]
+  --chart PATH   a chart file or folder: seacharts folder, .geojson, S-57 .000 or the cell's
+                 folder, .gdb (repeatable; default: the charts in ../shared/data)
+  --json         JSON on stdout
+  --queries N    query points per chart (default 100000)
+  --builds N     index builds (default 5)
+  --draft M      draft (default 0.5 m); --ukc M under-keel clearance (default 0.5 m)
+  --seed S       seed of the query points (default 1)";
+
+/// What the command line asks for: a benchmark, or the usage text.
+enum Parsed {
+    Run(Args),
+    Help,
+}
+
 struct Args {
     json: bool,
     charts: Vec<PathBuf>,
@@ -28,7 +45,7 @@ struct Args {
     seed: u64,
 }
 
-fn parse_args() -> Result<Args, String> {
+fn parse_args() -> Result<Parsed, String> {
     let mut a = Args {
         json: false,
         charts: Vec::new(),
@@ -43,7 +60,9 @@ fn parse_args() -> Result<Args, String> {
         let mut val = |name: &str| it.next().ok_or(format!("{name} needs a value"));
         match arg.as_str() {
             "--json" => a.json = true,
-            "--chart" => a.charts.push(PathBuf::from(val("--chart")?)),
+            "--chart" => a
+                .charts
+                .push(cell_of_folder(PathBuf::from(val("--chart")?))?),
             "--queries" => {
                 a.queries = val("--queries")?
                     .parse()
@@ -61,20 +80,37 @@ fn parse_args() -> Result<Args, String> {
             }
             "--ukc" => a.ukc_m = val("--ukc")?.parse().map_err(|e| format!("--ukc: {e}"))?,
             "--seed" => a.seed = val("--seed")?.parse().map_err(|e| format!("--seed: {e}"))?,
-            "-h" | "--help" => {
-                return Err(
-                    "usage: chart-bench [--json] [--chart PATH]... [--queries N] \
-                            [--builds N] [--draft M] [--ukc M] [--seed S]"
-                        .into(),
-                )
-            }
+            "-h" | "--help" => return Ok(Parsed::Help),
             other => return Err(format!("unknown argument `{other}` (try --help)")),
         }
     }
     if a.queries == 0 || a.builds == 0 {
         return Err("--queries and --builds must be at least 1".into());
     }
-    Ok(a)
+    Ok(Parsed::Run(a))
+}
+
+/// An S-57 cell's folder stands for its one base cell (`*.000`); anything else as given.
+fn cell_of_folder(path: PathBuf) -> Result<PathBuf, String> {
+    if !path.is_dir() || fairway_charts::ChartFormat::detect(&path).is_some() {
+        return Ok(path);
+    }
+    let entries = std::fs::read_dir(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut cells: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("000")))
+        .collect();
+    match cells.len() {
+        1 => Ok(cells.remove(0)),
+        0 => Err(format!(
+            "{}: a folder that is no seacharts export, file geodatabase or S-57 cell (no .000 in it)",
+            path.display()
+        )),
+        n => Err(format!(
+            "{}: {n} S-57 base cells (.000) in the folder; name one with --chart",
+            path.display()
+        )),
+    }
 }
 
 /// SplitMix64: enough randomness for query points, no dependency.
@@ -189,7 +225,11 @@ fn default_charts() -> Vec<PathBuf> {
 
 fn main() -> ExitCode {
     let a = match parse_args() {
-        Ok(a) => a,
+        Ok(Parsed::Run(a)) => a,
+        Ok(Parsed::Help) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
         Err(e) => {
             eprintln!("chart-bench: {e}");
             return ExitCode::from(2);
