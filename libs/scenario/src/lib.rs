@@ -109,7 +109,7 @@ pub(crate) fn process_rate(
 }
 
 /// The whole scenario.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Name; also the default output folder `out/<name>/`. Letters, digits, `-`, `_`, `.`.
@@ -166,7 +166,9 @@ pub struct Scenario {
 }
 
 /// Clock mode.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[derive(
+    Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq, Default,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum ClockMode {
     /// Deterministic: the plant waits for every participant each tick.
@@ -186,7 +188,7 @@ impl fmt::Display for ClockMode {
 }
 
 /// `[clock]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ClockConfig {
     /// `lockstep` (default) or `realtime`.
@@ -228,7 +230,9 @@ impl ClockConfig {
 }
 
 /// Controller names accepted by `[controller] kind` and `--controller`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[derive(
+    Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq, Default,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerName {
     /// The paper's NMPC with the disturbance observer's estimate, on the potential-field
@@ -264,7 +268,7 @@ impl ControllerName {
 }
 
 /// `[controller]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerConfig {
     /// Controller in charge.
@@ -311,7 +315,7 @@ impl ControllerConfig {
 }
 
 /// `[controller.pid]`: colav-simulator's surge-heading gains (method.md section 5).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct PidGains {
     /// Surge proportional gain \[1/s\].
@@ -354,7 +358,7 @@ impl PidGains {
 }
 
 /// `[los]`: line-of-sight path following (method.md section 2).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct LosConfig {
     /// Lookahead distance Delta \[m\] (K_p = 1/Delta). Default 66.7; the head-on file uses 41.7.
@@ -402,7 +406,7 @@ impl LosConfig {
 }
 
 /// `[guidance]`: the paper's potential fields and what Fairway adds (method.md section 3).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GuidanceConfig {
     /// Guidance rate \[Hz\] (default 10).
@@ -513,7 +517,7 @@ impl GuidanceConfig {
 }
 
 /// A start state.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StartState {
     /// North \[m\].
@@ -554,7 +558,7 @@ impl StartState {
 }
 
 /// A waypoint; `speed_mps` is the speed on the leg that ends here.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// North \[m\].
@@ -590,7 +594,7 @@ impl Waypoint {
 }
 
 /// `[own_ship]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OwnShipConfig {
     /// Start state.
@@ -622,7 +626,7 @@ impl OwnShipConfig {
 
 /// `[\[targets\]]`: a ship that follows its own waypoints with LOS + PID and never manoeuvres
 /// for the own ship.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TargetConfig {
     /// Unique id (shown as "TS id" in the plots).
@@ -737,7 +741,7 @@ impl TargetConfig {
 }
 
 /// `[disturbances]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct DisturbanceConfig {
     /// Seed of every stochastic disturbance (Gauss-Markov, wave phases).
@@ -789,7 +793,7 @@ impl DisturbanceConfig {
 }
 
 /// `[disturbances.wind]` / `[disturbances.current]`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FlowConfig {
     /// Mean speed \[m/s\].
@@ -822,7 +826,7 @@ impl FlowConfig {
 }
 
 /// `gauss_markov = { ... }`: V' = -mu V + w, w ~ N(0, sigma^2) per step (vessel.md).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct GaussMarkovConfig {
     /// Mean-reversion rate of the speed \[1/s\].
@@ -874,7 +878,7 @@ impl GaussMarkovConfig {
 }
 
 /// `[disturbances.waves]`: JONSWAP sea state.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WavesConfig {
     /// Significant wave height Hs \[m\].
@@ -923,7 +927,7 @@ impl WavesConfig {
 }
 
 /// `[sensors]`: own-ship measurement noise (white, Gaussian, seeded); zero by default.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// Noise seed.
@@ -972,7 +976,7 @@ impl SensorConfig {
 }
 
 /// `[chart]`: an electronic chart (relative paths are relative to the scenario file).
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ChartConfig {
     /// Chart file or folder (formats: `libs/charts/README.md`).
@@ -1025,7 +1029,7 @@ impl ChartConfig {
 }
 
 /// `[evaluation]`: pass/fail lines of the summary (scenarios.md).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct EvaluationConfig {
     /// Centre distance that counts as a collision \[m\] (default 30, the line for craft this size).
@@ -1082,6 +1086,30 @@ pub struct Overrides {
     pub clock: Option<ClockMode>,
     /// `--time-scale`.
     pub time_scale: Option<f64>,
+}
+
+/// Where the scenario format's JSON Schema is committed, relative to the repository root; every
+/// shipped scenario names it in its first line (`#:schema ../scenario.schema.json`) for
+/// taplo and the editors built on it.
+pub const SCHEMA_FILE: &str = "config/scenario.schema.json";
+
+/// The JSON Schema (draft-07, which taplo reads) of scenario files, derived from the config
+/// types and their serde attributes: keys, types, defaults, required keys, no unknown keys,
+/// the doc comments as descriptions. Ranges and cross-key rules are [`Scenario::validate`]'s
+/// (a schema-valid file can still be refused, with the key named). The committed
+/// [`SCHEMA_FILE`] is this; a test keeps the two equal.
+pub fn json_schema() -> serde_json::Value {
+    let schema = schemars::generate::SchemaSettings::draft07()
+        .into_generator()
+        .into_root_schema_for::<Scenario>();
+    serde_json::to_value(&schema).unwrap_or_default()
+}
+
+/// [`json_schema`] as the committed file holds it: pretty-printed, one trailing newline.
+pub fn json_schema_text() -> String {
+    let mut text = serde_json::to_string_pretty(&json_schema()).unwrap_or_default();
+    text.push('\n');
+    text
 }
 
 impl Scenario {

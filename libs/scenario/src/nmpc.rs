@@ -20,7 +20,9 @@ use serde::{Deserialize, Serialize};
 pub const MAX_HORIZON: usize = fairway_types::MAX_HORIZON;
 
 /// How the NMPC solves its nonlinear program each sample.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[derive(
+    Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq, Default,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum NmpcMode {
     /// Real-time iteration: one QP per sample at the shifted previous solution (default).
@@ -31,7 +33,9 @@ pub enum NmpcMode {
 }
 
 /// Which QP the NMPC builds.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[derive(
+    Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq, Default,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum NmpcFormulation {
     /// Slacks eliminated (W added to Q) and the decoupled position states taken out of the
@@ -43,7 +47,7 @@ pub enum NmpcFormulation {
 }
 
 /// `[nmpc]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct NmpcConfig {
     /// Horizon N, shooting intervals (default 60; 1..=128).

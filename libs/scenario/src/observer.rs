@@ -25,7 +25,7 @@ use crate::check::{InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[observer]` (see the module docs for the defaults and why).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObserverConfig {
     /// Surge gain Gamma_1 \[1/s\] (default 1.0): the surge estimate error decays as `e^(-Gamma t)`.

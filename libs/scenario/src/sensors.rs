@@ -32,7 +32,7 @@ use crate::check::{InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[radar]`: the plant's radar model.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RadarConfig {
     /// Whether the plant publishes radar scans (default true).
@@ -63,7 +63,7 @@ impl Default for RadarConfig {
 }
 
 /// `[ais]`: the plant's AIS model (every target is a class A transponder).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct AisConfig {
     /// Whether the plant publishes AIS reports (default true).
@@ -91,7 +91,7 @@ impl Default for AisConfig {
 
 /// `[tracking]`: the tracking process (Kalman filter, association, track management, chart
 /// lookup).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackingConfig {
     /// Publication rate of tracks and grounding points \[Hz\] (default 5; at most the plant

@@ -125,6 +125,32 @@ pub fn resolve_scenario(file: &Path, overrides: &Overrides) -> Result<Scenario, 
     Ok(scenario)
 }
 
+/// What `--check` found in a valid scenario (its one line of output).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckReport {
+    /// Targets in the scenario.
+    pub targets: usize,
+    /// Grounding hazards of the chart, when the scenario names one.
+    pub chart_hazards: Option<usize>,
+}
+
+/// `--check`: everything a run checks before its processes start, without starting them: the
+/// scenario ([`resolve_scenario`], done by the caller) and its chart, read and turned into
+/// hazards as the tracking process does (so an unreadable chart fails here too).
+///
+/// # Errors
+/// [`fairway_charts::ChartLoadError`] naming the file and layer, as tracking reports it.
+pub fn check_scenario(scenario: &Scenario) -> Result<CheckReport, fairway_charts::ChartLoadError> {
+    let hazards = fairway_scenario::convert::chart_hazards(scenario)?;
+    Ok(CheckReport {
+        targets: scenario.targets.len(),
+        chart_hazards: hazards.map(|h| {
+            let n = h.stats();
+            n.areas + n.lines + n.points
+        }),
+    })
+}
+
 /// The output folder, absolute: `out`, or `out/<scenario name>` under the working directory.
 pub fn out_dir_for(scenario: &Scenario, out: Option<&Path>) -> PathBuf {
     let dir = out.map_or_else(

@@ -2,7 +2,9 @@
 
 use clap::{Parser, ValueEnum};
 use fairway_scenario::{ClockMode, ControllerName, Overrides};
-use fairway_supervisor::{out_dir_for, plan, prepare_out_dir, resolve_scenario, supervise};
+use fairway_supervisor::{
+    check_scenario, out_dir_for, plan, prepare_out_dir, resolve_scenario, supervise,
+};
 use fairway_transport::cli::{init_logging, EXIT_BAD_INPUT, EXIT_FAILURE};
 use std::path::PathBuf;
 
@@ -34,6 +36,10 @@ struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Check the scenario (and read its chart) without running it: exit 0 when a run would
+    /// start, 2 with the run's message when it would not.
+    #[arg(long)]
+    check: bool,
 }
 
 /// `--controller`.
@@ -95,6 +101,27 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(EXIT_BAD_INPUT);
     });
+    if args.check {
+        match check_scenario(&scenario) {
+            Ok(r) => {
+                let chart = r
+                    .chart_hazards
+                    .map_or_else(String::new, |n| format!(", chart with {n} hazards"));
+                println!(
+                    "{}: ok (scenario {}, {} s, {} targets{chart})",
+                    args.scenario.display(),
+                    scenario.name,
+                    scenario.duration_s,
+                    r.targets
+                );
+                std::process::exit(0);
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::exit(EXIT_BAD_INPUT);
+            }
+        }
+    }
     let out_dir = out_dir_for(&scenario, args.out.as_deref());
     let plan = plan(&scenario, &out_dir, &fairway_supervisor::fresh_prefix());
     if let Err(e) = prepare_out_dir(&plan, &scenario) {
