@@ -1,0 +1,2 @@
+//! `fairway-boat-emulator`: placeholder until the emulator lands.
+fn main() {}

@@ -1,0 +1,2 @@
+//! `fairway-bridge`: placeholder until the bridge lands.
+fn main() {}
