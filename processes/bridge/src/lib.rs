@@ -1,6 +1,13 @@
 //! The hardware bridge and the boat emulator.
 //!
 //! - [`nmea0183`]: the own-ship NMEA 0183 sentences in and the command sentences out.
+//! - [`geo`]: WGS84 to the run's local NED frame and back, from a configured origin.
+//! - [`actuators`]: forces to rudder angle and lever demand, and back.
+//! - [`emulator`]: the Telemetron answering command sentences with own-ship sentences (the
+//!   `fairway-boat-emulator` binary puts it on UDP).
 #![warn(missing_docs)]
 
+pub mod actuators;
+pub mod emulator;
+pub mod geo;
 pub mod nmea0183;
