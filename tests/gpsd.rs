@@ -224,3 +224,76 @@ fn gpsd_reads_the_emulator_and_matches_its_truth() {
     );
     assert!(worst_hdg < 5.0 * 0.2 + 0.01, "{worst_hdg} deg");
 }
+
+/// The number after `key` in `text` (`"published":51` or `52 commands taken`).
+fn number_after(text: &str, key: &str) -> Option<u64> {
+    let i = text.rfind(key)? + key.len();
+    text[i..]
+        .trim_start_matches([':', ' '])
+        .split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()
+}
+
+#[test]
+fn bridge_reads_gpsd_json_and_commands_the_emulator() {
+    require("gpsd", "-V");
+    let dir = out_dir("bridge-gpsd");
+    let (nmea_port, cmd_port, ctl_port) = (free_udp_port(), free_udp_port(), free_tcp_port());
+    let _gpsd = Reaped(
+        Command::new("gpsd")
+            .args(["-N", "-n", "-S", &ctl_port.to_string(), "-F"])
+            .arg(dir.join("gpsd.sock"))
+            .arg(format!("udp://127.0.0.1:{nmea_port}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("cannot start gpsd"),
+    );
+    let up = Instant::now();
+    while TcpStream::connect(("127.0.0.1", ctl_port)).is_err() {
+        assert!(
+            up.elapsed() < Duration::from_secs(10),
+            "gpsd never listened"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let emulator = Command::new(bin_dir().join("fairway-boat-emulator"))
+        .args(["--nmea-to", &format!("127.0.0.1:{nmea_port}")])
+        .args(["--command-port", &cmd_port.to_string()])
+        .args([
+            "--heading-deg",
+            "45",
+            "--surge-mps",
+            "3",
+            "--duration-s",
+            "6",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("cannot start fairway-boat-emulator");
+    let bridge = Command::new(bin_dir().join("fairway-bridge"))
+        .args(["--prefix", &format!("e2e_bridge_{}", std::process::id())])
+        .args(["--input", &format!("gpsd://127.0.0.1:{ctl_port}")])
+        .args(["--command-to", &format!("127.0.0.1:{cmd_port}")])
+        .args(["--duration-s", "5"])
+        .output()
+        .expect("cannot run fairway-bridge");
+    let emulator = emulator.wait_with_output().unwrap();
+    let b = String::from_utf8_lossy(&bridge.stderr);
+    let e = String::from_utf8_lossy(&emulator.stderr);
+    assert!(bridge.status.success(), "bridge: {b}");
+    // 5 s at 10 Hz: every tick after gpsd's first fix has a good state; nothing else.
+    let published = number_after(&b, "\"published\"").unwrap_or_else(|| panic!("{b}"));
+    assert!(published >= 35, "{published} states published\n{b}");
+    // No stack publishes a command: the bridge sends the minimum-risk set-points, 5 Hz.
+    assert_eq!(number_after(&b, "\"fresh\""), Some(0), "{b}");
+    assert!(number_after(&b, "\"mrc\"").unwrap() >= 20, "{b}");
+    let taken = number_after(&e, "sentences sent, ").unwrap_or_else(|| panic!("{e}"));
+    assert!(
+        taken >= 40,
+        "the emulator took {taken} command sentences\n{e}"
+    );
+    assert!(e.contains(" 0 command lines rejected"), "{e}");
+}
