@@ -31,25 +31,25 @@ struct Args {
     /// Where the HTC / TRC command sentences go (UDP).
     #[arg(long, default_value = "127.0.0.1:10111")]
     command_to: SocketAddr,
-    /// Latitude of the frame origin [deg].
+    /// Latitude of the frame origin (deg).
     #[arg(long, default_value_t = 63.4389, allow_hyphen_values = true)]
     origin_lat_deg: f64,
-    /// Longitude of the frame origin [deg].
+    /// Longitude of the frame origin (deg).
     #[arg(long, default_value_t = 10.3986, allow_hyphen_values = true)]
     origin_lon_deg: f64,
-    /// North coordinate of the origin in the run's frame [m].
+    /// North coordinate of the origin in the run's frame (m).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     origin_north_m: f64,
-    /// East coordinate of the origin in the run's frame [m].
+    /// East coordinate of the origin in the run's frame (m).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     origin_east_m: f64,
-    /// Command sentence rate [Hz].
+    /// Command sentence rate (Hz).
     #[arg(long, default_value_t = 5.0)]
     command_rate_hz: f64,
-    /// State and clock rate without a scenario [Hz].
+    /// State and clock rate without a scenario (Hz).
     #[arg(long, default_value_t = 10.0)]
     rate_hz: f64,
-    /// End after this long without a scenario [s] (default: until Ctrl-C).
+    /// End after this long without a scenario (s) (default: until Ctrl-C).
     #[arg(long)]
     duration_s: Option<f64>,
 }

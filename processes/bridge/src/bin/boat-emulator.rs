@@ -30,40 +30,40 @@ struct Args {
     /// Start state from this scenario's own ship (else: at the origin, `--heading-deg`, `--surge-mps`).
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Latitude of the frame origin [deg].
+    /// Latitude of the frame origin (deg).
     #[arg(long, default_value_t = EmulatorConfig::default().origin.lat_deg, allow_hyphen_values = true)]
     origin_lat_deg: f64,
-    /// Longitude of the frame origin [deg].
+    /// Longitude of the frame origin (deg).
     #[arg(long, default_value_t = EmulatorConfig::default().origin.lon_deg, allow_hyphen_values = true)]
     origin_lon_deg: f64,
-    /// North coordinate of the origin in the run's frame [m].
+    /// North coordinate of the origin in the run's frame (m).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     origin_north_m: f64,
-    /// East coordinate of the origin in the run's frame [m].
+    /// East coordinate of the origin in the run's frame (m).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     origin_east_m: f64,
-    /// Initial heading without a scenario [deg].
+    /// Initial heading without a scenario (deg).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     heading_deg: f64,
-    /// Initial surge speed without a scenario [m/s].
+    /// Initial surge speed without a scenario (m/s).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     surge_mps: f64,
-    /// GGA + RMC + VTG rate [Hz], 1 to 10.
+    /// GGA + RMC + VTG rate (Hz), 1 to 10.
     #[arg(long, default_value_t = EmulatorConfig::default().gnss_rate_hz)]
     gnss_rate_hz: f64,
-    /// HDT + ROT rate [Hz].
+    /// HDT + ROT rate (Hz).
     #[arg(long, default_value_t = EmulatorConfig::default().heading_rate_hz)]
     heading_rate_hz: f64,
-    /// Position noise per axis [m].
+    /// Position noise per axis (m).
     #[arg(long, default_value_t = EmulatorConfig::default().position_std_m)]
     position_std_m: f64,
-    /// Heading noise [deg].
+    /// Heading noise (deg).
     #[arg(long, default_value_t = EmulatorConfig::default().heading_std_deg)]
     heading_std_deg: f64,
-    /// Velocity noise per NED axis [m/s].
+    /// Velocity noise per NED axis (m/s).
     #[arg(long, default_value_t = EmulatorConfig::default().velocity_std_mps)]
     velocity_std_mps: f64,
-    /// Rate-of-turn noise [deg/min].
+    /// Rate-of-turn noise (deg/min).
     #[arg(long, default_value_t = EmulatorConfig::default().rot_std_degpmin)]
     rot_std_degpmin: f64,
     /// Noise seed.
@@ -72,7 +72,7 @@ struct Args {
     /// Emulated seconds per wall second.
     #[arg(long, default_value_t = 1.0)]
     time_scale: f64,
-    /// Stop after this much emulated time [s] (default: until Ctrl-C).
+    /// Stop after this much emulated time (s) (default: until Ctrl-C).
     #[arg(long)]
     duration_s: Option<f64>,
     /// Write the true state as JSON lines here, one per GNSS epoch.
