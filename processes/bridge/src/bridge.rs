@@ -452,6 +452,7 @@ mod tests {
         let mut boat = BoatEmulator::new(EmulatorConfig::default(), start);
         let mut est = OwnShipEstimator::new(BridgeConfig::with_origin(origin()));
         let mut worst = [0.0f64; 5];
+        let (mut sq, mut n) = ([0.0f64; 5], 0.0);
         for k in 0..500u64 {
             let now_ns = (boat.time_s() * 1e9) as u64;
             for line in boat.due_lines() {
@@ -469,18 +470,23 @@ mod tests {
                     t.sog_mps * (t.cog_deg.to_radians() - psi).cos(),
                     t.sog_mps * (t.cog_deg.to_radians() - psi).sin(),
                 );
-                for (w, e) in worst.iter_mut().zip([
+                let errors = [
                     (s.north_m - t.north_m).hypot(s.east_m - t.east_m),
                     wrap_pi(s.heading_rad - psi).abs().to_degrees(),
                     (s.surge_mps - u).abs(),
                     (s.sway_mps - v).abs(),
                     (s.yaw_rate_radps.to_degrees() - t.yaw_rate_degps).abs(),
-                ]) {
-                    *w = w.max(e);
+                ];
+                for (i, e) in errors.into_iter().enumerate() {
+                    worst[i] = worst[i].max(e);
+                    sq[i] += e * e;
                 }
+                n += 1.0;
             }
             boat.step();
         }
+        let rms = sq.map(|s| (s / n).sqrt());
+        println!("position m, heading deg, surge m/s, sway m/s, yaw rate deg/s: worst {worst:.3?}, rms {rms:.3?}");
         // Position: noise 0.5 m per axis plus up to one GNSS period of motion (0.2 s * 4 m/s).
         assert!(worst[0] < 3.0, "{worst:?}");
         assert!(
