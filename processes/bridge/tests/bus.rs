@@ -83,7 +83,7 @@ fn a_fresh_command_goes_out_as_rudder_and_lever() {
                 rudder.push((h.rudder_deg.unwrap(), h.heading_to_steer_deg.unwrap()));
             }
             Ok(Frame::Sentence(_, Sentence::Trc(t))) => lever.push(t.rpm_demand.unwrap()),
-            other => assert!(matches!(other, Ok(_)), "{other:?}"),
+            other => assert!(other.is_ok(), "{other:?}"),
         }
     }
     assert!(!rudder.is_empty(), "no HTC in rudder mode");
