@@ -1,5 +1,5 @@
 //! NMEA 0183 (IEC 61162-1) own-ship sentences: a parser that never panics and an encoder whose
-//! output parses back to the same values. Self-contained (std only) so it can move into a shared
+//! output parses back to the same values. Self-contained (std, `thiserror`, `serde` derive) so it can move into a shared
 //! NMEA library unchanged.
 //!
 //! # Framing
