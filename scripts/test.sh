@@ -6,5 +6,6 @@
 set -euo pipefail
 # shellcheck source=scripts/build-lib.sh
 source "$(dirname "$0")/build-lib.sh"
+"$fairway_root/scripts/system-deps.sh"
 fairway_cargo build --release --bins
 fairway_cargo test --release --workspace "$@"
