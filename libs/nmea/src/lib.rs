@@ -1,5 +1,6 @@
-//! NMEA 0183 AIS: `!AIVDM` (received) and `!AIVDO` (own ship) sentences to messages, and to
-//! position reports in a UTM frame for the tracker (and a hardware bridge).
+//! NMEA 0183 for the tracker and the hardware bridge: AIS `!AIVDM` (received) and `!AIVDO` (own
+//! ship) sentences to messages and to position reports in a UTM frame, and the own ship's
+//! navigation and command sentences ([`nmea0183`]).
 //!
 //! - [`sentence`]: one sentence (checksum, fields, tag block, trailing metadata);
 //! - [`assemble`]: multi-part messages, keyed by talker, channel and sequence id, so that
@@ -10,6 +11,9 @@
 //!   malformed line by reason, and position reports projected to UTM ([`UtmZone::project`],
 //!   the charts' own transverse Mercator) as `[north_m, east_m]`, SOG in m/s, COG and heading
 //!   in radians (NaN when not available), with the lengths learnt from static messages.
+//!
+//! [`nmea0183`] is the own ship's side for a hardware bridge: GGA, RMC, HDT, THS, VTG and ROT
+//! in, the HTC and TRC command sentences out.
 //!
 //! Nothing here panics on any input (a property test feeds arbitrary bytes): a malformed line
 //! is counted and skipped. `fairway-ais decode FILE [--json]` prints what a log holds.
@@ -27,6 +31,7 @@
 
 pub mod assemble;
 pub mod message;
+pub mod nmea0183;
 pub mod sentence;
 
 use assemble::{Assembled, Assembler};

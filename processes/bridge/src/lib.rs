@@ -1,6 +1,7 @@
 //! The hardware bridge and the boat emulator.
 //!
-//! - [`nmea0183`]: the own-ship NMEA 0183 sentences in and the command sentences out.
+//! - [`nmea0183`] (from `fairway-nmea`, shared with tracking): the own-ship NMEA 0183
+//!   sentences in and the command sentences out.
 //! - [`geo`]: WGS84 to the run's local NED frame and back, from a configured origin.
 //! - [`actuators`]: forces to rudder angle and lever demand, and back.
 //! - [`bridge`]: own-ship state from the inputs, and HTC / TRC from the command with the
@@ -14,5 +15,5 @@ pub mod bridge;
 pub mod emulator;
 pub mod geo;
 pub mod input;
-pub mod nmea0183;
+pub use fairway_nmea::nmea0183;
 pub mod ports;

@@ -1,6 +1,6 @@
 //! NMEA 0183 (IEC 61162-1) own-ship sentences: a parser that never panics and an encoder whose
-//! output parses back to the same values. Self-contained (std, `thiserror`, `serde` derive) so it can move into a shared
-//! NMEA library unchanged.
+//! output parses back to the same values. The hardware bridge reads and writes its sentences
+//! here; AIS lines are only framed here and decoded by [`crate::AisDecoder`].
 //!
 //! # Framing
 //! A sentence is `$TTSSS,f1,f2,...*HH` with an optional `\r\n`: `TT` the talker, `SSS` the
