@@ -98,6 +98,10 @@ pub struct NmpcConfig {
     pub sqp_kkt_tol: f64,
     /// SQP: interior-point tolerances of its QPs (default 1e-10).
     pub sqp_qp_tol: f64,
+    /// SQP: wall-time budget of one solve \[s\] (default 0.25, half the period; 0 = none),
+    /// after which no further QP is started and the best iterate is applied. Only in
+    /// `realtime`: in `lockstep` the outcome depends on iterations alone.
+    pub sqp_time_budget_s: f64,
     /// Failed solves in a row after which the baseline takes over (default 3).
     pub failures_to_fallback: u32,
     /// Successful solves in a row after which the NMPC takes back over (default 2).
@@ -107,6 +111,17 @@ pub struct NmpcConfig {
     /// instead of making the QP infeasible (under strong wave moments the boat may already turn
     /// faster than the rudder can stop in one step). False: the paper's hard bound.
     pub relax_unreachable_yaw_rate: bool,
+    /// Beyond the paper (default true): where the surge force cannot bring the predicted surge
+    /// within its bounds (astern faster than about 4 m/s against the -2 m/s lower bound, or a
+    /// following force beyond the reverse thrust), the bound of that stage moves to the nearest
+    /// reachable speed instead of making the QP infeasible. False: the paper's hard bounds.
+    pub relax_unreachable_surge: bool,
+    /// Beyond the paper (default true): the RTI step is shortened by the SQP's merit-function
+    /// line search (`J + rho |defects|_1`, Armijo, halving). With the surge force saturated
+    /// (an 8 kN head force) the full Gauss-Newton step makes the rudder alternate by about
+    /// 3600 N m from sample to sample; elsewhere the full step passes and nothing changes.
+    /// False: the plain RTI step.
+    pub rti_line_search: bool,
     /// Beyond the paper (default true): guidance's desired heading is taken as a desired course
     /// over ground, and the NMPC's heading reference is corrected by the crab angle of the
     /// model's steady drift under the disturbance estimate (zero for d = 0). False: the paper's
@@ -139,9 +154,12 @@ impl Default for NmpcConfig {
             sqp_max_iter: 20,
             sqp_kkt_tol: 1e-6,
             sqp_qp_tol: 1e-10,
+            sqp_time_budget_s: 0.25,
             failures_to_fallback: 3,
             successes_to_recover: 2,
             relax_unreachable_yaw_rate: true,
+            relax_unreachable_surge: true,
+            rti_line_search: true,
             course_reference: true,
         }
     }
@@ -209,6 +227,9 @@ impl NmpcConfig {
             .at_most(1.0)
             .check("sqp_kkt_tol", self.sqp_kkt_tol)?;
         tolerance.check("sqp_qp_tol", self.sqp_qp_tol)?;
+        Range::at_least(0.0)
+            .at_most(60.0)
+            .check("sqp_time_budget_s", self.sqp_time_budget_s)?;
         let count = Range::at_least(1).at_most(100);
         count.check("failures_to_fallback", self.failures_to_fallback)?;
         count.check("successes_to_recover", self.successes_to_recover)

@@ -93,7 +93,14 @@ impl NmpcController {
     /// [`NmpcNewError`].
     pub fn from_scenario(scenario: &Scenario, use_observer: bool) -> Result<Self, NmpcNewError> {
         let model = VesselParams::telemetron().with_model_error(scenario.controller.model_scale);
-        Self::new(&scenario.nmpc, model, use_observer)
+        let mut ctl = Self::new(&scenario.nmpc, model, use_observer)?;
+        // A wall-clock budget only where wall time is the clock (lockstep stays deterministic),
+        // in wall seconds: the simulated budget over the time scale.
+        if scenario.clock.mode == fairway_scenario::ClockMode::Realtime {
+            ctl.nmpc
+                .set_sqp_time_budget(scenario.nmpc.sqp_time_budget_s / scenario.clock.time_scale);
+        }
+        Ok(ctl)
     }
 
     /// The solver (for inspection and tests).

@@ -9,6 +9,7 @@
 //! - [`controller`]: [`controller::NmpcController`], wire types in and out, its own period.
 //! - [`ports`]: the adapter to the bus; `src/main.rs` is the thin process main.
 //! - [`sim`], [`dump`]: the in-process closed loop and the JSON dump of the bench.
+//! - [`stress`]: the stress harness of `nmpc-stress` (the OCP at the edges of its envelope).
 //!
 //! ```
 //! use fairway_nmpc::ocp::{OcpInstance, OcpSettings};
@@ -228,3 +229,4 @@ pub mod qp;
 pub mod rk4;
 pub mod sim;
 pub mod solver;
+pub mod stress;

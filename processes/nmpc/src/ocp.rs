@@ -138,6 +138,9 @@ pub struct SqpSettings {
     pub max_iter: u32,
     /// KKT residual at which it stops.
     pub kkt_tol: f64,
+    /// Wall-time budget of one solve \[s\]: no new QP is started after it (infinite unless the
+    /// process runs in realtime; in lockstep the outcome depends on iterations only).
+    pub time_budget_s: f64,
 }
 
 /// Everything fixed about the OCP and its solver.
@@ -155,6 +158,13 @@ pub struct OcpSettings {
     /// reachable yaw rate (default true; false: the paper's hard bound, infeasible then). See
     /// [`crate::qp::YawRateReach`].
     pub relax_unreachable_yaw_rate: bool,
+    /// Relax a surge bound of a stage the surge force cannot reach (from astern, or under a
+    /// following force beyond the reverse thrust) to the nearest reachable speed (default true;
+    /// false: the paper's hard bound). See [`crate::qp::SurgeReach`].
+    pub relax_unreachable_surge: bool,
+    /// RTI: shorten the QP's step by the SQP's merit-function line search (default true; see
+    /// `[nmpc] rti_line_search`).
+    pub rti_line_search: bool,
     /// Read guidance's desired heading as a desired course over ground (default true): the
     /// heading reference becomes `psi_des - beta(d)`, the crab angle of the model's steady
     /// drift under the disturbance ([`crab_angle_rad`]); 0 for d = 0. False: the paper's
@@ -197,6 +207,8 @@ impl OcpSettings {
             },
             bounds: Bounds::from_vessel(&model, cfg.surge_min_mps),
             relax_unreachable_yaw_rate: cfg.relax_unreachable_yaw_rate,
+            relax_unreachable_surge: cfg.relax_unreachable_surge,
+            rti_line_search: cfg.rti_line_search,
             course_reference: cfg.course_reference,
             model,
             mode: cfg.mode,
@@ -221,6 +233,7 @@ impl OcpSettings {
             sqp: SqpSettings {
                 max_iter: cfg.sqp_max_iter,
                 kkt_tol: cfg.sqp_kkt_tol,
+                time_budget_s: f64::INFINITY,
             },
         }
     }

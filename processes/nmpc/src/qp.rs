@@ -225,19 +225,17 @@ pub const YAW_RATE_RELAX_MARGIN: f64 = 1e-3;
 /// QP is the paper's wherever the paper's is feasible, and otherwise it brings the yaw rate back
 /// as fast as the rudder allows.
 #[derive(Debug, Clone, Copy)]
-pub struct YawRateReach {
-    /// Reachable deviations `[lo, hi]` of the current stage.
-    delta: [f64; 2],
-    relax: bool,
-}
+pub struct YawRateReach(Reach);
 
 impl YawRateReach {
     /// At `x_0` (a fixed deviation of 0).
     pub fn new(s: &OcpSettings) -> Self {
-        Self {
-            delta: [0.0; 2],
-            relax: s.relax_unreachable_yaw_rate,
-        }
+        Self(Reach::new(
+            s.relax_unreachable_yaw_rate,
+            YAW_RATE,
+            1,
+            YAW_RATE_RELAX_MARGIN,
+        ))
     }
 
     /// The bounds `[min, max]` of the yaw rate of `x_{k+1}`, given stage `k`'s interval; moves
@@ -249,28 +247,107 @@ impl YawRateReach {
         lin: &[Interval],
         k: usize,
     ) -> [f64; 2] {
-        let nominal = s.bounds.yaw_rate_radps;
+        self.0
+            .next(s.bounds.yaw_rate_radps, s.bounds.tau_yaw_nm, guess, lin, k)
+    }
+}
+
+/// How far beyond the nearest reachable surge speed a relaxed surge bound lies \[m/s\]: the
+/// surge's reach is estimated from its own dynamics and thrust alone (below), so the margin
+/// also covers what sway, yaw rate and rudder add through the coupling.
+pub const SURGE_RELAX_MARGIN: f64 = 0.05;
+
+/// The surge bounds the QP imposes on `x_1..x_N`: `[u_min, U_max]`, except where the surge
+/// force cannot reach them (going astern faster than about 4 m/s against `u_min` = -2 m/s, or
+/// a following force beyond the reverse thrust against `U_max`).
+///
+/// Unlike the yaw rate, the linearised surge also depends on sway, yaw rate and rudder, but
+/// weakly (through the Coriolis terms, nothing at `v = r = 0`), so the reach is the yaw rate's
+/// interval propagation on the surge row's own coefficient and the surge force alone,
+/// `du_{k+1} = a_k du_k + b_k dtau_u,k + c_k`, and a violated bound moves to the interval's
+/// nearest end plus [`SURGE_RELAX_MARGIN`]. Where the thrust can reach the bound nothing moves;
+/// from astern the solution drives ahead at full thrust until the speed is back inside.
+/// `[nmpc] relax_unreachable_surge` (default on; off: the paper's hard bound).
+#[derive(Debug, Clone, Copy)]
+pub struct SurgeReach(Reach);
+
+impl SurgeReach {
+    /// At `x_0` (a fixed deviation of 0).
+    pub fn new(s: &OcpSettings) -> Self {
+        Self(Reach::new(
+            s.relax_unreachable_surge,
+            SURGE,
+            0,
+            SURGE_RELAX_MARGIN,
+        ))
+    }
+
+    /// The bounds `[min, max]` of the surge of `x_{k+1}`; as [`YawRateReach::next`].
+    pub fn next(
+        &mut self,
+        s: &OcpSettings,
+        guess: &Trajectory,
+        lin: &[Interval],
+        k: usize,
+    ) -> [f64; 2] {
+        self.0
+            .next(s.bounds.surge_mps, s.bounds.tau_surge_n, guess, lin, k)
+    }
+}
+
+/// The interval propagation behind [`YawRateReach`] and [`SurgeReach`]: one state, its own
+/// linearised coefficient and one input.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    /// Reachable deviations `[lo, hi]` of the current stage.
+    delta: [f64; 2],
+    relax: bool,
+    state: usize,
+    input: usize,
+    margin: f64,
+}
+
+impl Reach {
+    fn new(relax: bool, state: usize, input: usize, margin: f64) -> Self {
+        Self {
+            delta: [0.0; 2],
+            relax,
+            state,
+            input,
+            margin,
+        }
+    }
+
+    fn next(
+        &mut self,
+        nominal: [f64; 2],
+        tau_bounds: [f64; 2],
+        guess: &Trajectory,
+        lin: &[Interval],
+        k: usize,
+    ) -> [f64; 2] {
         if !self.relax {
             return nominal;
         }
-        let (a, b) = (lin[k].dx[YAW_RATE][YAW_RATE], lin[k].dtau[YAW_RATE][1]);
-        let [tlo, thi] = s.bounds.tau_yaw_nm;
-        let t = guess.inputs[k][1];
-        let r = guess.states[k + 1][YAW_RATE];
-        let c = lin[k].next[YAW_RATE] - r;
-        let ends = |x: f64, y: f64| [x.min(y), x.max(y)];
+        let (i, j) = (self.state, self.input);
+        let (a, b) = (lin[k].dx[i][i], lin[k].dtau[i][j]);
+        let [tlo, thi] = tau_bounds;
+        let t = guess.inputs[k][j];
+        let x = guess.states[k + 1][i];
+        let c = lin[k].next[i] - x;
+        let ends = |p: f64, q: f64| [p.min(q), p.max(q)];
         let from_state = ends(a * self.delta[0], a * self.delta[1]);
         let from_input = ends(b * (tlo - t), b * (thi - t));
-        let lo = r + c + from_state[0] + from_input[0];
-        let hi = r + c + from_state[1] + from_input[1];
+        let lo = x + c + from_state[0] + from_input[0];
+        let hi = x + c + from_state[1] + from_input[1];
         let mut bound = nominal;
         if lo > nominal[1] {
-            bound[1] = lo + YAW_RATE_RELAX_MARGIN;
+            bound[1] = lo + self.margin;
         }
         if hi < nominal[0] {
-            bound[0] = hi - YAW_RATE_RELAX_MARGIN;
+            bound[0] = hi - self.margin;
         }
-        self.delta = [lo.max(bound[0]) - r, hi.min(bound[1]) - r];
+        self.delta = [lo.max(bound[0]) - x, hi.min(bound[1]) - x];
         bound
     }
 }
@@ -296,6 +373,9 @@ pub struct FastQp {
     /// Slots of `-dF/dtau` entries per stage, in `B_PATTERN` order.
     b_slots: Vec<usize>,
     n_eq: usize,
+    /// The surge and yaw-rate bounds `[[u_lo, u_hi], [r_lo, r_hi]]` of `x_1..x_N` the last
+    /// update imposed (relaxed where unreachable); [`FastQp::update_frozen`] keeps them.
+    state_bounds: Vec<[[f64; 2]; 2]>,
 }
 
 impl FastQp {
@@ -384,7 +464,17 @@ impl FastQp {
             b: vec![0.0; n_eq + n_in],
             cones: vec![ZeroConeT(n_eq), NonnegativeConeT(n_in)],
         };
-        fill_fast(&mut data, &a_slots, &b_slots, s, inst, guess, lin);
+        let mut state_bounds = vec![[[0.0; 2]; 2]; n];
+        fill_fast(
+            &mut data,
+            &a_slots,
+            &b_slots,
+            (&mut state_bounds, false),
+            s,
+            inst,
+            guess,
+            lin,
+        );
         let solver = data.solver(&s.qp)?;
         Ok(Self {
             n,
@@ -393,6 +483,7 @@ impl FastQp {
             a_slots,
             b_slots,
             n_eq,
+            state_bounds,
         })
     }
 
@@ -407,11 +498,39 @@ impl FastQp {
         guess: &Trajectory,
         lin: &[Interval],
     ) -> Result<(), QpUpdateError> {
+        self.fill(s, inst, guess, lin, false)
+    }
+
+    /// As [`FastQp::update`], but the surge and yaw-rate bounds stay those of the last
+    /// [`FastQp::update`] (relaxed or not): SQP iterates towards one NLP, not one whose
+    /// relaxed bounds move with each linearisation.
+    ///
+    /// # Errors
+    /// [`QpUpdateError`].
+    pub fn update_frozen(
+        &mut self,
+        s: &OcpSettings,
+        inst: &OcpInstance,
+        guess: &Trajectory,
+        lin: &[Interval],
+    ) -> Result<(), QpUpdateError> {
+        self.fill(s, inst, guess, lin, true)
+    }
+
+    fn fill(
+        &mut self,
+        s: &OcpSettings,
+        inst: &OcpInstance,
+        guess: &Trajectory,
+        lin: &[Interval],
+        frozen: bool,
+    ) -> Result<(), QpUpdateError> {
         debug_assert_eq!(s.horizon, self.n);
         fill_fast(
             &mut self.data,
             &self.a_slots,
             &self.b_slots,
+            (&mut self.state_bounds, frozen),
             s,
             inst,
             guess,
@@ -504,11 +623,14 @@ impl FastQp {
     }
 }
 
-/// Writes P, q, A (dynamics entries) and b of the fast formulation.
+/// Writes P, q, A (dynamics entries) and b of the fast formulation; the surge and yaw-rate
+/// bounds go to (or, when `frozen`, come from) `state_bounds`.
+#[allow(clippy::too_many_arguments)]
 fn fill_fast(
     d: &mut Data,
     a_slots: &[usize],
     b_slots: &[usize],
+    (state_bounds, frozen): (&mut [[[f64; 2]; 2]], bool),
     s: &OcpSettings,
     inst: &OcpInstance,
     guess: &Trajectory,
@@ -575,12 +697,19 @@ fn fill_fast(
     }
     let base = NS * n + 4 * n;
     let mut reach = YawRateReach::new(s);
+    let mut surge_reach = SurgeReach::new(s);
     for k in 1..=n {
         let x = &guess.states[k];
         let r0 = base + 4 * (k - 1);
-        let yaw_rate = reach.next(s, guess, lin, k - 1);
-        d.b[r0] = bd.surge_mps[1] - x[SURGE];
-        d.b[r0 + 1] = x[SURGE] - bd.surge_mps[0];
+        if !frozen {
+            state_bounds[k - 1] = [
+                surge_reach.next(s, guess, lin, k - 1),
+                reach.next(s, guess, lin, k - 1),
+            ];
+        }
+        let [surge, yaw_rate] = state_bounds[k - 1];
+        d.b[r0] = surge[1] - x[SURGE];
+        d.b[r0 + 1] = x[SURGE] - surge[0];
         d.b[r0 + 2] = yaw_rate[1] - x[YAW_RATE];
         d.b[r0 + 3] = x[YAW_RATE] - yaw_rate[0];
     }
@@ -837,10 +966,12 @@ fn fill_literal(
     }
     let mut row = NX * (n + 1);
     let mut reach = YawRateReach::new(s);
+    let mut surge_reach = SurgeReach::new(s);
     for k in 1..=n {
         let x = &guess.states[k];
         let yaw_rate = reach.next(s, guess, lin, k - 1);
-        for (i, [lo, hi]) in [(SURGE, bd.surge_mps), (YAW_RATE, yaw_rate)] {
+        let surge = surge_reach.next(s, guess, lin, k - 1);
+        for (i, [lo, hi]) in [(SURGE, surge), (YAW_RATE, yaw_rate)] {
             d.b[row] = hi - x[i];
             d.b[row + 1] = x[i] - lo;
             row += 2;

@@ -62,6 +62,9 @@ pub struct SolveReport {
     pub kkt_residual: f64,
     /// SQP: KKT residual below the tolerance; RTI: the QP solved.
     pub converged: bool,
+    /// Length of the last step taken along the QP's direction (1 a full step; below 1 the
+    /// merit line search shortened it; NaN without a step).
+    pub step: f64,
 }
 
 fn serialize_outcome<S: serde::Serializer>(o: &SolverOutcome, s: S) -> Result<S::Ok, S::Error> {
@@ -89,8 +92,20 @@ impl SolveReport {
 
 /// Armijo constant of the SQP line search.
 const ARMIJO: f64 = 1e-4;
+/// Relative rounding allowance of the line search's decrease test.
+const MERIT_ROUNDING: f64 = 1e-10;
+/// Armijo constant of the RTI's step-size rule: a full step passes if the rollout's cost falls
+/// by at least a quarter of the QP's first-order prediction (an exact quadratic model gives
+/// half). Measured on `nmpc-stress`: 1e-4 still let 24 of 69 rudder reversals through under
+/// the 8 kN head force, 0.25 leaves 1; 0.4 starts shortening steps in the nominal loops.
+const RTI_ARMIJO: f64 = 0.25;
+/// Smallest RTI step length tried.
+const RTI_MIN_STEP: f64 = 1.0 / 16.0;
 /// Smallest SQP step length tried.
 const MIN_STEP: f64 = 1.0 / 1024.0;
+/// SQP stops when this many iterates in a row have not lowered the best KKT residual (and
+/// applies the best one): past that it is cycling, not converging.
+const SQP_STALL_ITERS: u32 = 3;
 
 /// The NMPC: its OCP settings, one clarabel solver built at construction, the linearisation
 /// point (the shifted previous plan) and the last plan.
@@ -104,6 +119,7 @@ pub struct Nmpc {
     prediction: Trajectory,
     full_step: Trajectory,
     trial: Trajectory,
+    best: Trajectory,
     multipliers: Vec<f64>,
     slacks: Vec<[f64; NX]>,
 }
@@ -144,6 +160,7 @@ impl Nmpc {
             prediction: guess.clone(),
             full_step: guess.clone(),
             trial: guess.clone(),
+            best: guess.clone(),
             guess,
             has_guess: false,
             lin,
@@ -165,10 +182,26 @@ impl Nmpc {
         self.s.bounds = bounds;
     }
 
+    /// Switches the relaxation of unreachable surge bounds ([`crate::qp::SurgeReach`]) from
+    /// the next solve on (false: the paper's hard bounds).
+    pub fn set_relax_unreachable_surge(&mut self, relax: bool) {
+        self.s.relax_unreachable_surge = relax;
+    }
+
     /// Switches the relaxation of unreachable yaw-rate bounds ([`crate::qp::YawRateReach`])
     /// from the next solve on (false: the paper's hard bounds); the pattern is kept.
     pub fn set_relax_unreachable_yaw_rate(&mut self, relax: bool) {
         self.s.relax_unreachable_yaw_rate = relax;
+    }
+
+    /// Sets the SQP's wall-time budget per solve \[s\] (0 or infinity: none). The process
+    /// sets it only in realtime; in lockstep outcomes must depend on iterations alone.
+    pub fn set_sqp_time_budget(&mut self, budget_s: f64) {
+        self.s.sqp.time_budget_s = if budget_s > 0.0 {
+            budget_s
+        } else {
+            f64::INFINITY
+        };
     }
 
     /// QP variables and constraint rows.
@@ -283,6 +316,7 @@ impl Nmpc {
             cost: f64::NAN,
             kkt_residual: f64::NAN,
             converged: false,
+            step: f64::NAN,
         };
         if self
             .qp
@@ -298,7 +332,21 @@ impl Nmpc {
         report.kkt_residual = r.residual;
         report.converged = qp::applies(r.outcome);
         if report.converged {
+            report.step = 1.0;
             match &self.qp {
+                Qp::Fast(q) if self.s.rti_line_search => {
+                    q.step_into(&self.guess, &self.lin, &mut self.full_step);
+                    // The guess is a rollout (no defects): the step's slope is the cost's.
+                    let slope = q.gradient_dot(q.primal());
+                    report.step = rti_line_search(
+                        &self.s,
+                        inst,
+                        slope,
+                        (&self.guess, &self.full_step),
+                        &mut self.plan,
+                    );
+                    ocp::optimal_slacks_into(inst, &self.plan, &mut self.slacks);
+                }
                 Qp::Fast(q) => {
                     q.step_into(&self.guess, &self.lin, &mut self.plan);
                     ocp::optimal_slacks_into(inst, &self.plan, &mut self.slacks);
@@ -310,6 +358,7 @@ impl Nmpc {
     }
 
     fn sqp(&mut self, inst: &OcpInstance) -> SolveReport {
+        let start = Instant::now();
         let mut report = SolveReport {
             outcome: SolverOutcome::Failed,
             iterations: 0,
@@ -319,11 +368,15 @@ impl Nmpc {
             cost: f64::NAN,
             kkt_residual: f64::NAN,
             converged: false,
+            step: f64::NAN,
         };
         // The iterate lives in `plan`; the guess stays the fallback.
         self.plan.clone_from(&self.guess);
         let mut rho: f64 = 0.0;
         let max_iter = self.s.sqp.max_iter;
+        // The best iterate by KKT residual, and how many iterates in a row have not beaten it.
+        let mut best_kkt = f64::INFINITY;
+        let mut stalled = 0;
         for j in 0..=max_iter {
             if j > 0 {
                 linearise_into(&self.s, inst, &mut self.plan, &mut self.lin, false);
@@ -331,17 +384,33 @@ impl Nmpc {
             let Qp::Fast(fast) = &mut self.qp else {
                 return report;
             };
-            if fast.update(&self.s, inst, &self.plan, &self.lin).is_err() {
+            // The relaxed bounds of the first linearisation stay for the whole solve.
+            let updated = if j == 0 {
+                fast.update(&self.s, inst, &self.plan, &self.lin)
+            } else {
+                fast.update_frozen(&self.s, inst, &self.plan, &self.lin)
+            };
+            if updated.is_err() {
                 report.outcome = SolverOutcome::Failed;
                 break;
             }
             if j > 0 {
-                report.kkt_residual = fast.kkt_residual(&self.multipliers);
-                if report.kkt_residual < self.s.sqp.kkt_tol {
+                let kkt = fast.kkt_residual(&self.multipliers);
+                report.kkt_residual = kkt;
+
+                if kkt < self.s.sqp.kkt_tol {
                     report.converged = true;
                     break;
                 }
-                if j == max_iter {
+                if kkt < best_kkt {
+                    best_kkt = kkt;
+                    self.best.clone_from(&self.plan);
+                    stalled = 0;
+                } else {
+                    stalled += 1;
+                }
+                let over_budget = start.elapsed().as_secs_f64() >= self.s.sqp.time_budget_s;
+                if j == max_iter || stalled >= SQP_STALL_ITERS || over_budget {
                     break;
                 }
             }
@@ -365,16 +434,16 @@ impl Nmpc {
             rho = rho.max(1.1 * fast.max_eq_dual(z));
             let slope = fast.gradient_dot(fast.primal())
                 - rho * defect_l1(fast_b_eq(&self.lin, &self.plan));
-            let phi0 = merit(&self.s, inst, &self.plan, rho);
-            let mut alpha = 1.0;
-            loop {
-                blend(&self.plan, &self.full_step, alpha, &mut self.trial);
-                let phi = merit(&self.s, inst, &self.trial, rho);
-                if phi <= phi0 + ARMIJO * alpha * slope.min(0.0) || alpha <= MIN_STEP {
-                    break;
-                }
-                alpha *= 0.5;
-            }
+            let alpha = line_search(
+                &self.s,
+                inst,
+                rho,
+                slope,
+                (&self.plan, &self.full_step),
+                &mut self.trial,
+            );
+            report.step = alpha;
+
             if j == 0 || self.multipliers.len() != z.len() {
                 self.multipliers.clear();
                 self.multipliers.extend_from_slice(z);
@@ -385,6 +454,11 @@ impl Nmpc {
             }
             std::mem::swap(&mut self.plan, &mut self.trial);
         }
+        if !report.converged && best_kkt < report.kkt_residual {
+            // Stopped without converging: the best iterate seen, not the last.
+            self.plan.clone_from(&self.best);
+            report.kkt_residual = best_kkt;
+        }
         if report.converged || report.outcome == SolverOutcome::AlmostSolved {
             report.outcome = if report.converged {
                 SolverOutcome::Solved
@@ -392,7 +466,8 @@ impl Nmpc {
                 SolverOutcome::AlmostSolved
             };
         } else if report.outcome == SolverOutcome::Solved {
-            // Iteration limit with every QP solved: apply, flagged as not converged.
+            // Stopped (limit, stall or budget) with every QP solved: apply, flagged as not
+            // converged.
             report.outcome = SolverOutcome::AlmostSolved;
         }
         if qp::applies(report.outcome) {
@@ -411,6 +486,78 @@ impl Nmpc {
             ocp::optimal_slacks_into(inst, &self.plan, &mut self.slacks);
         }
         report
+    }
+}
+
+/// Backtracking Armijo line search on `merit(., rho)` from `from` towards `full` (the QP's
+/// step, of directional derivative `slope`): the first of `alpha = 1, 1/2, ..` down to
+/// [`MIN_STEP`] with sufficient decrease, blended into `out`. Returns `alpha`; a full step is
+/// copied as it is (no blend rounding).
+fn line_search(
+    s: &OcpSettings,
+    inst: &OcpInstance,
+    rho: f64,
+    slope: f64,
+    (from, full): (&Trajectory, &Trajectory),
+    out: &mut Trajectory,
+) -> f64 {
+    let phi0 = merit(s, inst, from, rho);
+    // Near convergence both the decrease and the slope vanish into rounding; a step that only
+    // loses to rounding is not a worse one.
+    let rounding = MERIT_ROUNDING * phi0.abs().max(1.0);
+    let mut alpha = 1.0;
+    loop {
+        if alpha == 1.0 {
+            out.clone_from(full);
+        } else {
+            blend(from, full, alpha, out);
+        }
+        let phi = merit(s, inst, out, rho);
+        if phi <= phi0 + ARMIJO * alpha * slope.min(0.0) + rounding || alpha <= MIN_STEP {
+            return alpha;
+        }
+        alpha *= 0.5;
+    }
+}
+
+/// The RTI's step-size rule: backtracking Armijo on the cost of the model's rollout of the
+/// inputs `from + alpha (full - from)` (`from` is itself a rollout, so `slope`, the QP's
+/// predicted directional derivative of `J`, is the rollout's too). The first of `alpha = 1,
+/// 1/2, ..` down to [`RTI_MIN_STEP`] with sufficient decrease goes to `out`: a full step as
+/// the QP gave it (its linear states, as without the rule), a shorter one as its rollout.
+fn rti_line_search(
+    s: &OcpSettings,
+    inst: &OcpInstance,
+    slope: f64,
+    (from, full): (&Trajectory, &Trajectory),
+    out: &mut Trajectory,
+) -> f64 {
+    let j0 = ocp::cost(s, inst, from);
+    let rounding = MERIT_ROUNDING * j0.abs().max(1.0);
+    let mut alpha = 1.0;
+    loop {
+        out.states[0] = from.states[0];
+        for k in 0..s.horizon {
+            for j in 0..NU {
+                out.inputs[k][j] =
+                    from.inputs[k][j] + alpha * (full.inputs[k][j] - from.inputs[k][j]);
+            }
+            out.states[k + 1] = rk4::step(
+                &s.model,
+                &out.states[k],
+                out.inputs[k],
+                inst.disturbance,
+                s.dt_s,
+            );
+        }
+        let j = ocp::cost(s, inst, out);
+        if j <= j0 + RTI_ARMIJO * alpha * slope.min(0.0) + rounding || alpha <= RTI_MIN_STEP {
+            if alpha == 1.0 {
+                out.clone_from(full);
+            }
+            return alpha;
+        }
+        alpha *= 0.5;
     }
 }
 
@@ -458,11 +605,18 @@ fn blend(a: &Trajectory, b: &Trajectory, alpha: f64, out: &mut Trajectory) {
 }
 
 /// A first linearisation point: the measured state carried on at the force that holds its
-/// speed in calm water, rudder amidships.
+/// speed against the disturbance's surge force, the rudder cancelling its yaw moment (both
+/// clamped to the inputs' bounds; in calm water the calm-water force and rudder amidships).
+///
+/// With the rudder amidships under a steady yaw moment the guess spins up, and the QP
+/// linearised there can be infeasible with the paper's hard yaw-rate bound although the NLP is
+/// not (a 2 kN m moment failed every cold start; `stress` family `cold_yaw_moment`).
 pub fn initial_guess(s: &OcpSettings, inst: &OcpInstance) -> Trajectory {
-    let tau = s
-        .bounds
-        .clamp_input([surge_force_for_speed(&s.model, inst.x0[SURGE]), 0.0]);
+    let d = inst.disturbance;
+    let tau = s.bounds.clamp_input([
+        surge_force_for_speed(&s.model, inst.x0[SURGE]) - d[0],
+        -d[2],
+    ]);
     Trajectory::simulate(s, inst.x0, tau, inst.disturbance)
 }
 
@@ -586,6 +740,7 @@ mod tests {
         let mut bad = good;
         bad.surge_mps = [20.0, 25.0];
         n.set_bounds(bad);
+        n.set_relax_unreachable_surge(false);
         let r = n.solve(&inst);
         assert_eq!(r.outcome, SolverOutcome::Infeasible);
         assert_eq!(n.plan().inputs[0], next_input);

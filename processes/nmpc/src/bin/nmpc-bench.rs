@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! cargo run --release -p fairway-nmpc --bin nmpc-bench -- --horizon 60 --json [--sqp] [--dump DIR]
+//!     [--compare STORED.json]
 //! ```
 //!
 //! The plant is the Telemetron at 50 Hz with 500 N of sway force and a 0.5 m/s current; the
@@ -53,6 +54,58 @@ struct Args {
     /// Controller model scale (mass, inertia, damping) against the plant's true model.
     #[arg(long, default_value_t = 1.0)]
     model_scale: f64,
+    /// A stored run of this bench (its JSON): add the ratios this run / that run of the solve
+    /// times, QP times and iterations (and of the machine's calibration) under `compare`.
+    #[arg(long)]
+    compare: Option<PathBuf>,
+}
+
+/// Ratios `this / stored` of every number both runs have at the same place under the timing
+/// keys (`solve_ms`, `qp_solve_ms`, `iterations`, `qp_solves`, `calibration_us`), for the
+/// main run and its `sqp` block; a key only one of them has is left out.
+fn ratios(this: &Value, stored: &Value) -> Value {
+    fn walk(a: &Value, b: &Value) -> Option<Value> {
+        match (a, b) {
+            (Value::Object(x), Value::Object(y)) => {
+                let m: serde_json::Map<String, Value> = x
+                    .iter()
+                    .filter_map(|(k, v)| Some((k.clone(), walk(v, y.get(k)?)?)))
+                    .collect();
+                (!m.is_empty()).then_some(Value::Object(m))
+            }
+            (Value::Number(p), Value::Number(q)) => {
+                let (p, q) = (p.as_f64()?, q.as_f64()?);
+                (q != 0.0).then(|| json!(p / q))
+            }
+            _ => None,
+        }
+    }
+    const KEYS: [&str; 5] = [
+        "solve_ms",
+        "qp_solve_ms",
+        "iterations",
+        "qp_solves",
+        "calibration_us",
+    ];
+    let pick = |v: &Value| -> Value {
+        let mut m = serde_json::Map::new();
+        for k in KEYS {
+            if let Some(x) = v.get(k) {
+                m.insert(k.into(), x.clone());
+            }
+        }
+        if let Some(sqp) = v.get("sqp") {
+            let mut n = serde_json::Map::new();
+            for k in KEYS {
+                if let Some(x) = sqp.get(k) {
+                    n.insert(k.into(), x.clone());
+                }
+            }
+            m.insert("sqp".into(), Value::Object(n));
+        }
+        Value::Object(m)
+    };
+    walk(&pick(this), &pick(stored)).unwrap_or_else(|| json!({}))
 }
 
 /// One closed loop's record.
@@ -379,6 +432,32 @@ fn main() {
         o.insert("dump_dir".into(), json!(dir.display().to_string()));
     }
 
+    if let Some(path) = &args.compare {
+        let stored: Value = std::fs::read_to_string(path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(t.trim()).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| {
+                eprintln!(
+                    "--compare {}: expected a JSON run of nmpc-bench: {e}",
+                    path.display()
+                );
+                std::process::exit(2);
+            });
+        if stored["horizon"] != out["horizon"] {
+            eprintln!(
+                "--compare {}: horizon {} against this run's {}",
+                path.display(),
+                stored["horizon"],
+                out["horizon"]
+            );
+            std::process::exit(2);
+        }
+        let r = ratios(&out, &stored);
+        out.as_object_mut().expect("object").insert(
+            "compare".into(),
+            json!({ "file": path.display().to_string(), "ratio_this_over_stored": r }),
+        );
+    }
     if args.json {
         println!("{}", serde_json::to_string(&out).expect("json"));
     } else {
