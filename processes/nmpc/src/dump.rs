@@ -159,7 +159,9 @@ impl<'a> OcpDump<'a> {
             bounds: &s.bounds,
             bounds_apply_to: "surge and yaw rate of x_1..x_N; inputs tau_0..tau_{N-1}; a yaw-rate \
                               bound no input sequence reaches is moved to the nearest reachable \
-                              yaw rate + 1e-3 rad/s (fairway_nmpc::qp::YawRateReach)",
+                              yaw rate + 1e-3 rad/s (fairway_nmpc::qp::YawRateReach), a surge \
+                              bound the thrust cannot reach to the nearest reachable surge + \
+                              0.05 m/s (fairway_nmpc::qp::SurgeReach)",
             model: &s.model,
             integrator: "one classical RK4 step of dt_s per interval of the current-free model \
                          (fairway_model::dynamics::rk4_step, current 0), tau = [tau_u, 0, tau_r], \

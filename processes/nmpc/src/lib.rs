@@ -83,9 +83,25 @@
 //!   rates its inputs can reach, and moves a bound only where that interval misses it, to its
 //!   nearest end (plus 1e-3 rad/s, [`qp::YawRateReach`]). Where the paper's QP is feasible it
 //!   is unchanged (tested); otherwise the solution counter-steers fully until the yaw rate is
-//!   back inside. It adds no variables or rows. The surge bounds stay hard: from 10 m/s the
-//!   reverse thrust and the drag brake by 5 m/s^2, so only a disturbance beyond 20 kN could
-//!   make them unreachable (then the fallback takes over).
+//!   back inside. It adds no variables or rows.
+//! - **Unreachable surge bounds are relaxed** the same way (`[nmpc] relax_unreachable_surge`,
+//!   default on, [`qp::SurgeReach`]): going astern faster than about 4 m/s the thrust cannot
+//!   reach `u_min` = -2 m/s within one interval (and a following force beyond the reverse
+//!   thrust would put `U_max` out of reach). The surge's reach is estimated from its own row
+//!   and the thrust (its coupling to sway, yaw rate and rudder is weak), with a 0.05 m/s
+//!   margin; where the bound is reachable nothing moves (tested), from astern the solution
+//!   drives ahead at full thrust. (Measurements: DECISIONS.md, "NMPC: the edges of the
+//!   envelope".)
+//! - **The RTI step has a step-size rule** (`[nmpc] rti_line_search`, default on; a
+//!   departure from the paper's plain RTI): the QP's step is halved, down to 1/16, until the
+//!   model's rollout of the shortened inputs lowers `J` by a quarter of the QP's first-order
+//!   prediction. With the surge force saturated (an 8 kN head force) the full Gauss-Newton
+//!   step made the rudder alternate by thousands of N m from sample to sample; in the
+//!   nominal loops the full step passes and the plan is exactly the QP's.
+//! - **The first guess cancels the disturbance**: a cold start (and the one after a fallback)
+//!   linearises at the measured state carried on with the rudder at `-d_N` and the thrust
+//!   holding the speed against `d_X`; with the rudder amidships a steady yaw moment spun the
+//!   guess up and, with the paper's hard yaw-rate bound, its QP was infeasible.
 //! - **Guidance's heading is a course** (`[nmpc] course_reference`, default on): the
 //!   OCP's heading reference is `psi_des - beta`, with `beta = atan2(v_ss, u_des)` the crab
 //!   angle of the model's steady drift under `d` ([`ocp::crab_angle_rad`]; `v_ss` balances the
@@ -156,9 +172,13 @@
 //! KKT residual at an iterate is `max(|grad J + A' z|, |h|, bound violation, |z_i s_i|)` in the
 //! QP's units, evaluated from the QP data assembled there (its `q` is the cost gradient, `A` the
 //! constraint Jacobian, `b` the residuals), so it costs no extra solve. SQP QPs use tolerances of
-//! 1e-10 with refined KKT solves. If the iteration limit is hit, or a later QP fails, the last
-//! accepted iterate is applied with outcome `AlmostSolved`; if the first QP fails, the solve
-//! fails. Positions are finally integrated exactly.
+//! 1e-10 with refined KKT solves. The relaxed surge and yaw-rate bounds of the first
+//! linearisation are kept for every later iterate (one NLP, not one whose bounds move). It stops
+//! when converged, at `sqp_max_iter`, when 3 iterates in a row have not lowered the best KKT
+//! residual, after a failing later QP, or (realtime only, `sqp_time_budget_s`) when the wall-time
+//! budget is spent; not converged, the iterate of the lowest KKT residual is applied with
+//! outcome `AlmostSolved`. In lockstep no clock enters, so outcomes depend on iterations alone.
+//! If the first QP fails, the solve fails. Positions are finally integrated exactly.
 //!
 //! # Solver settings chosen for speed
 //!
