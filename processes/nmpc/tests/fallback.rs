@@ -42,11 +42,13 @@ fn an_infeasible_bound_hands_over_to_the_baseline_and_back() {
     assert!(t.outputs.iter().all(|o| o.report.applied()));
     assert_eq!(ctl.in_charge(), ControllerKind::Nmpc);
 
-    // Inject a surge bound no input can reach from 6 m/s within one interval.
+    // Inject a surge bound no input can reach from 6 m/s within one interval (with the
+    // paper's hard surge bounds: relaxed, it would only be moved within reach).
     let good = ctl.nmpc().settings().bounds;
     let mut bad = good;
     bad.surge_mps = [20.0, 25.0];
     ctl.nmpc_mut().set_bounds(bad);
+    ctl.nmpc_mut().set_relax_unreachable_surge(false);
     let t = run(
         2.0,
         &mut ctl,
@@ -86,6 +88,7 @@ fn an_infeasible_bound_hands_over_to_the_baseline_and_back() {
 
     // Bounds restored: one success is not enough, the second takes back over.
     ctl.nmpc_mut().set_bounds(good);
+    ctl.nmpc_mut().set_relax_unreachable_surge(true);
     let t = run(
         4.5,
         &mut ctl,
