@@ -441,6 +441,7 @@ fn exercise(s: &Scenario) -> Result<(), String> {
     let mut nmpc =
         NmpcController::from_scenario(s, use_observer).map_err(|e| format!("nmpc: {e}"))?;
     let mut baseline = Baseline::new(s).map_err(|e| format!("baseline: {e}"))?;
+    let mut helm = fairway_helm::Helm::from_scenario(s, with_nmpc);
     let mut collector = Collector::new(s);
     let lines = thresholds(&s.evaluation);
     let plan = fairway_supervisor::plan(s, Path::new("/tmp/fairway-prop"), "fwprop_");
@@ -479,13 +480,18 @@ fn exercise(s: &Scenario) -> Result<(), String> {
 
     let ticks = pacing.last_tick.min(TICKS);
     let (mut tracks, mut points) = (Vec::new(), Vec::new());
-    let (mut reference, mut baseline_command) = (None, None);
+    let mut reference = None;
     for k in 0..=ticks {
         let t = plant.sim_time_ns();
         let header = fairway_types::SampleHeader {
             sim_time_ns: t,
             tick: k,
             ..Default::default()
+        };
+        let proposal_header = |epoch: u64, seq: u64| fairway_types::SampleHeader {
+            epoch,
+            seq,
+            ..header
         };
         let out = plant.outputs();
         finite("plant measured state", &state_values(&out.measured))?;
@@ -558,27 +564,29 @@ fn exercise(s: &Scenario) -> Result<(), String> {
         collector.estimate(&header, &e.to_wire());
         let estimate = Some(e.to_wire());
 
-        let mut command = None;
+        // Both controllers propose; the helm decides, as over the bus. Each proposal carries
+        // the tick as its sequence number.
         if baseline.due(t) {
-            if with_nmpc {
-                baseline_command = reference.map(|r| baseline.step_reference(t, &out.measured, &r));
+            let proposal = if with_nmpc {
+                reference.map(|r| baseline.step_reference(t, &out.measured, &r))
             } else {
-                command = Some(baseline.step(t, &out.measured).command);
+                Some(baseline.step(t, &out.measured).command)
+            };
+            if let Some(b) = &proposal {
+                let _ = helm.offer_baseline(&proposal_header(1, k), b);
             }
         }
-        if with_nmpc {
-            if nmpc.due(t) {
-                let inputs = Inputs {
-                    state: Some(&out.measured),
-                    guidance: reference.as_ref(),
-                    disturbance: estimate.as_ref(),
-                    baseline: baseline_command.as_ref(),
-                };
-                command = nmpc.step(t, &inputs).and_then(|o| o.command);
-            } else if let Some(b) = &baseline_command {
-                command = nmpc.baseline_command(b);
+        if with_nmpc && nmpc.due(t) {
+            let inputs = Inputs {
+                state: Some(&out.measured),
+                guidance: reference.as_ref(),
+                disturbance: estimate.as_ref(),
+            };
+            if let Some(c) = nmpc.step(t, &inputs).and_then(|o| o.command) {
+                let _ = helm.offer_nmpc(&proposal_header(2, k), &c);
             }
         }
+        let command = helm.step(t, Some(&out.measured)).command.map(|(c, _)| c);
         if let Some(c) = command {
             finite(
                 "command",

@@ -20,6 +20,7 @@ use iceoryx2::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub mod services;
+pub mod validate;
 
 /// Maximum number of target ships a [`TargetShips`] sample holds (and a scenario may define).
 pub const MAX_TARGETS: usize = 16;
@@ -74,11 +75,13 @@ pub enum ProcessRole {
     Baseline = 7,
     /// Log, summary and plots.
     Recorder = 8,
+    /// The only publisher of the actuator command: picks a proposal or the minimum-risk one.
+    Helm = 9,
 }
 
 impl ProcessRole {
     /// All roles, in numeric order.
-    pub const ALL: [ProcessRole; 9] = [
+    pub const ALL: [ProcessRole; 10] = [
         Self::Supervisor,
         Self::Plant,
         Self::Bridge,
@@ -88,6 +91,7 @@ impl ProcessRole {
         Self::Nmpc,
         Self::Baseline,
         Self::Recorder,
+        Self::Helm,
     ];
 
     /// Decodes a role sent as `u32`.
@@ -107,6 +111,7 @@ impl ProcessRole {
             Self::Nmpc => "nmpc",
             Self::Baseline => "baseline",
             Self::Recorder => "recorder",
+            Self::Helm => "helm",
         }
     }
 }
@@ -338,6 +343,8 @@ pub enum ControllerKind {
     Nmpc = 2,
     /// NMPC with d = 0.
     NmpcNoObserver = 3,
+    /// The minimum-risk command (helm or plant): hold the last good heading, slow, stop.
+    Mrc = 4,
 }
 
 impl ControllerKind {
@@ -348,6 +355,7 @@ impl ControllerKind {
             1 => Some(Self::Pid),
             2 => Some(Self::Nmpc),
             3 => Some(Self::NmpcNoObserver),
+            4 => Some(Self::Mrc),
             _ => None,
         }
     }
@@ -372,6 +380,101 @@ pub struct ControlCommand {
     pub source: u32,
     /// Controller-specific status code (0 = nominal).
     pub status: u32,
+}
+
+/// Who the helm put in charge of the actuator command. Zero is `Mrc`, the safe value: a zeroed
+/// decision never reads as a controller in charge.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum HelmSource {
+    /// The minimum-risk command (no valid proposal).
+    Mrc = 0,
+    /// The NMPC's proposal.
+    Nmpc = 1,
+    /// The baseline's proposal.
+    Baseline = 2,
+}
+
+impl HelmSource {
+    /// Every source, in numeric order.
+    pub const ALL: [HelmSource; 3] = [Self::Mrc, Self::Nmpc, Self::Baseline];
+
+    /// Decodes a source sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Self::ALL.get(v as usize).copied()
+    }
+
+    /// Name in logs and the summary: `mrc`, `nmpc`, `baseline`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mrc => "mrc",
+            Self::Nmpc => "nmpc",
+            Self::Baseline => "baseline",
+        }
+    }
+}
+
+/// Why the helm chose its source. Zero is `NoValidCommand`.
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HelmReason {
+    /// No fresh, valid proposal: minimum-risk condition (or waiting for the first proposal).
+    NoValidCommand = 0,
+    /// The NMPC is fresh and its solves succeed.
+    NmpcHealthy = 1,
+    /// The NMPC's last proposal is older than its deadline (killed, hung, or not started).
+    NmpcStale = 2,
+    /// The NMPC failed `failures_to_fallback` solves in a row.
+    NmpcFailing = 3,
+    /// The NMPC runs again but has not yet made `successes_to_recover` valid solves in a row.
+    NmpcRecovering = 4,
+    /// The run has no NMPC: the baseline is the controller.
+    BaselineConfigured = 5,
+}
+
+impl HelmReason {
+    /// Every reason, in numeric order.
+    pub const ALL: [HelmReason; 6] = [
+        Self::NoValidCommand,
+        Self::NmpcHealthy,
+        Self::NmpcStale,
+        Self::NmpcFailing,
+        Self::NmpcRecovering,
+        Self::BaselineConfigured,
+    ];
+
+    /// Decodes a reason sent as `u32`.
+    pub fn from_u32(v: u32) -> Option<Self> {
+        Self::ALL.get(v as usize).copied()
+    }
+}
+
+/// Age written for a proposal never received \[ns\].
+pub const AGE_NEVER_NS: u64 = u64::MAX;
+
+/// The helm's decision (`fairway/helm/decision`), published every helm cycle.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
+#[type_name("fairway::HelmDecision/v1")]
+pub struct HelmDecision {
+    /// [`HelmSource`] in charge, as `u32`.
+    pub source: u32,
+    /// [`HelmReason`], as `u32`.
+    pub reason: u32,
+    /// Simulated age of the newest NMPC proposal \[ns\] ([`AGE_NEVER_NS`]: none yet).
+    pub nmpc_age_ns: u64,
+    /// Simulated age of the newest baseline proposal \[ns\] ([`AGE_NEVER_NS`]: none yet).
+    pub baseline_age_ns: u64,
+    /// Simulated time since the last valid command the helm forwarded \[ns\].
+    pub since_valid_ns: u64,
+    /// NMPC failed solves in a row, as the helm counts them from the proposals.
+    pub nmpc_failures: u32,
+    /// NMPC valid solves in a row.
+    pub nmpc_successes: u32,
+    /// Proposals rejected so far (non-finite or out-of-range fields).
+    pub rejected_total: u32,
+    /// Times so far a source in charge went stale.
+    pub stale_total: u32,
 }
 
 /// Flag of [`ClockTick::flags`]: the last tick of the run; participants acknowledge it without
@@ -440,7 +543,7 @@ pub enum HealthState {
 /// Liveness and counters of one process (`fairway/health`), about 10 Hz of wall time.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("fairway::Heartbeat/v1")]
+#[type_name("fairway::Heartbeat/v2")]
 pub struct Heartbeat {
     /// [`ProcessRole`] as `u32`.
     pub role: u32,
@@ -448,8 +551,8 @@ pub struct Heartbeat {
     pub state: u32,
     /// OS process id.
     pub pid: u32,
-    /// Reserved, zero.
-    pub reserved: u32,
+    /// Input samples found stale (older than their deadline) and not used, so far.
+    pub stale_samples: u32,
     /// Main-loop cycles so far.
     pub cycles: u64,
     /// Malformed or out-of-range samples counted and skipped.
@@ -910,6 +1013,7 @@ const _: () = assert!(core::mem::size_of::<TargetShip>() == 56);
 const _: () = assert!(core::mem::size_of::<TargetShips>() == 8 + 56 * MAX_TARGETS);
 const _: () = assert!(core::mem::size_of::<GuidanceReference>() == 64);
 const _: () = assert!(core::mem::size_of::<ControlCommand>() == 48);
+const _: () = assert!(core::mem::size_of::<HelmDecision>() == 48);
 const _: () = assert!(core::mem::size_of::<ClockTick>() == 40);
 const _: () = assert!(core::mem::size_of::<TickDone>() == 16);
 const _: () = assert!(core::mem::size_of::<Heartbeat>() == 56);

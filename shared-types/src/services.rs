@@ -57,10 +57,14 @@ pub const TRUTH_DISTURBANCE: ServiceSpec = single("fairway/truth/disturbance");
 pub const TRUTH_TARGETS: ServiceSpec = single("fairway/truth/targets");
 /// Guidance reference; guidance -> controllers.
 pub const GUIDANCE: ServiceSpec = single("fairway/guidance");
-/// The command the plant applies; the controller in charge -> plant or bridge.
+/// The command the plant applies; helm (its only publisher) -> plant or bridge.
 pub const CONTROL_COMMAND: ServiceSpec = single("fairway/control/command");
-/// The baseline's own command when it is not in charge (fallback for the NMPC).
+/// The baseline's proposal; baseline -> helm.
 pub const CONTROL_BASELINE: ServiceSpec = single("fairway/control/baseline");
+/// The NMPC's proposal; NMPC -> helm.
+pub const CONTROL_NMPC: ServiceSpec = single("fairway/control/nmpc");
+/// The helm's decision (source in charge and why); helm -> recorder.
+pub const HELM_DECISION: ServiceSpec = single("fairway/helm/decision");
 /// Disturbance estimate; observer -> NMPC, recorder.
 pub const DISTURBANCE: ServiceSpec = single("fairway/disturbance");
 /// NMPC solver status; NMPC -> recorder.
@@ -86,7 +90,7 @@ pub const HEALTH: ServiceSpec = ServiceSpec {
 };
 
 /// Every service, in the canonical order the recorder writes them.
-pub const ALL: [ServiceSpec; 19] = [
+pub const ALL: [ServiceSpec; 21] = [
     CLOCK,
     CLOCK_DONE,
     OWNSHIP_STATE,
@@ -97,6 +101,8 @@ pub const ALL: [ServiceSpec; 19] = [
     GUIDANCE,
     CONTROL_COMMAND,
     CONTROL_BASELINE,
+    CONTROL_NMPC,
+    HELM_DECISION,
     DISTURBANCE,
     NMPC_STATUS,
     NMPC_PLAN,

@@ -8,6 +8,7 @@
 //! - [`environment`]: wind, current, waves, Gauss-Markov variation, and a seeded bundle of them.
 //! - [`los`]: LOS path following with waypoint switching.
 //! - [`pid`]: the feedback-linearising surge-heading PID (FLSH).
+//! - [`mrc`]: the minimum-risk condition (no valid command: hold heading, slow, stop).
 //!
 //! Frames: NED (x North, y East, heading clockwise from North); body (u forward, v starboard,
 //! r clockwise). Units are in the names. Nothing here does IPC or reads a clock: time and steps
@@ -42,6 +43,7 @@ pub mod environment;
 pub mod error;
 pub mod geometry;
 pub mod los;
+pub mod mrc;
 pub mod params;
 pub mod pid;
 pub mod schedule;

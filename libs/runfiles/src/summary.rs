@@ -73,6 +73,15 @@ pub struct Summary {
     /// The tracker's tracks against the true targets; absent without track lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingSummary>,
+    /// Who commanded the boat: time in charge per helm source; absent without helm decisions
+    /// (files from before the helm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub helm: Option<HelmSummary>,
+    /// The run spent time degraded: the configured controller was not in charge (the baseline
+    /// stood in for the NMPC, or a minimum-risk condition, in the helm or the plant), or a
+    /// consumer rejected or found stale inputs. `None` in files from before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degraded: Option<bool>,
 }
 
 impl Summary {
@@ -162,6 +171,14 @@ impl Summary {
             observer: None,
             colregs: Vec::new(),
             tracking: None,
+            helm: Some(HelmSummary {
+                nmpc_s: 39.5,
+                mrc_s: 0.5,
+                decisions: 401,
+                switches: 1,
+                ..Default::default()
+            }),
+            degraded: Some(false),
         }
     }
 
@@ -250,6 +267,10 @@ pub struct ProcessHealth {
     pub errors: u64,
     /// Main-loop cycles (last report).
     pub cycles: u64,
+    /// Input samples found older than their deadline and not used (last report); `None` in
+    /// files from before deadlines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stale_samples: Option<u64>,
 }
 
 /// The `nmpc` block: statistics of the NMPC's statuses.
@@ -266,6 +287,28 @@ pub struct NmpcSummary {
     pub failures: u32,
     /// Statuses with the baseline in charge.
     pub fallback_steps: u32,
+}
+
+/// The `helm` block: who commanded the boat, from the helm's decisions (`fairway/helm/decision`)
+/// and the plant's applied forces.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct HelmSummary {
+    /// Simulated time the NMPC's proposals were forwarded \[s\].
+    pub nmpc_s: f64,
+    /// Simulated time the baseline's proposals were forwarded \[s\].
+    pub baseline_s: f64,
+    /// Simulated time the helm was in its minimum-risk condition (or had nothing valid yet) \[s\].
+    pub mrc_s: f64,
+    /// Simulated time the plant applied the minimum-risk condition itself (the helm silent) \[s\].
+    pub plant_mrc_s: f64,
+    /// Changes of the source in charge.
+    pub switches: u32,
+    /// Proposals the helm rejected (non-finite or out-of-range fields).
+    pub rejected_proposals: u32,
+    /// Times a source in charge went stale.
+    pub stale_events: u32,
+    /// Decisions received.
+    pub decisions: u64,
 }
 
 /// The `observer` block, axes `[surge N, sway N, yaw N m]`, over the healthy, finite

@@ -12,6 +12,8 @@
 
 pub mod check;
 pub mod convert;
+pub mod deadlines;
+pub mod helm;
 pub mod nmpc;
 pub mod observer;
 pub mod sensors;
@@ -151,6 +153,12 @@ pub struct Scenario {
     /// NMPC settings (`[nmpc]`).
     #[serde(default)]
     pub nmpc: nmpc::NmpcConfig,
+    /// The helm's deadlines and the minimum-risk condition (`[helm]`).
+    #[serde(default)]
+    pub helm: helm::HelmConfig,
+    /// How old each consumer's inputs may be (`[deadlines]`).
+    #[serde(default)]
+    pub deadlines: deadlines::DeadlinesConfig,
     /// Disturbance observer settings (`[observer]`).
     #[serde(default)]
     pub observer: observer::ObserverConfig,
@@ -1181,6 +1189,8 @@ impl Scenario {
             ("evaluation", self.evaluation.validate()),
             ("guidance", self.guidance.validate(plant_rate_hz)),
             ("nmpc", self.nmpc.validate(plant_rate_hz)),
+            ("helm", self.helm.validate(plant_rate_hz)),
+            ("deadlines", self.deadlines.validate()),
             ("observer", self.observer.validate(plant_rate_hz)),
             ("radar", self.radar.validate(plant_rate_hz)),
             ("ais", self.ais.validate()),

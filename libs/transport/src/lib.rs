@@ -21,6 +21,7 @@
 pub mod cleanup;
 pub mod cli;
 pub mod driver;
+pub mod freshness;
 pub mod health;
 pub mod lockstep;
 pub mod shutdown;

@@ -1,6 +1,6 @@
 //! The baseline controller: LOS guidance + colav-simulator's feedback-linearising surge-heading
-//! PID (method.md sections 2 and 5). It is the paper's comparison controller, closes the loop
-//! today, and later stands by as the NMPC's fallback.
+//! PID (method.md sections 2 and 5). It is the paper's comparison controller and the NMPC's
+//! fallback: it always runs, in its own process, and proposes its command to the helm.
 //!
 //! [`Baseline`] is plain logic fed with states and their simulated time; [`ports`] ties it to
 //! the bus.
@@ -91,11 +91,26 @@ impl Baseline {
 
     /// One control step on the own LOS for the measured `state` at `sim_time_ns`.
     pub fn step(&mut self, sim_time_ns: u64, state: &VesselStateSample) -> BaselineOutput {
+        self.step_capped(sim_time_ns, state, f64::INFINITY)
+    }
+
+    /// As [`Baseline::step`] with the speed held to at most `max_surge_mps`: what the baseline
+    /// does when the guidance it follows has gone stale (its own LOS, at the safe speed).
+    pub fn step_capped(
+        &mut self,
+        sim_time_ns: u64,
+        state: &VesselStateSample,
+        max_surge_mps: f64,
+    ) -> BaselineOutput {
         let dt_s = self.schedule.step(sim_time_ns);
         let x = convert::state_from_sample(state);
         let los = self.los.update(x.position(), dt_s);
         // At the end of the path: stop on the last leg's heading.
-        let u_des = if los.finished { 0.0 } else { los.speed_des_mps };
+        let u_des = if los.finished {
+            0.0
+        } else {
+            los.speed_des_mps.min(max_surge_mps)
+        };
         BaselineOutput {
             command: self.command(&x, los.course_des_rad, u_des, dt_s),
             reference: GuidanceReference {

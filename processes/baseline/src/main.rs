@@ -23,12 +23,8 @@ fn main() {
         Scenario::load(&args.common.scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
     let ctl = Baseline::new(&scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
     let stop = fairway_transport::shutdown::stop_flag();
-    let ports = BaselinePorts::open(
-        &args.common.prefix,
-        args.common.in_charge,
-        args.follow_guidance,
-    )
-    .unwrap_or_else(|e| exit_with(EXIT_FAILURE, e));
+    let ports = BaselinePorts::open(&args.common.prefix, &scenario, args.follow_guidance)
+        .unwrap_or_else(|e| exit_with(EXIT_FAILURE, e));
     if let Err(e) = run(&scenario, ctl, ports, &stop) {
         exit_with(EXIT_FAILURE, e);
     }

@@ -1,10 +1,13 @@
 //! The baseline's adapter to the bus.
 
 use crate::Baseline;
+use fairway_scenario::deadlines::DeadlinesConfig;
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
+use fairway_transport::freshness::Deadline;
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::validate::Validate;
 use fairway_types::{services, ControlCommand, GuidanceReference, ProcessRole, VesselStateSample};
 use std::sync::atomic::AtomicBool;
 
@@ -17,22 +20,26 @@ pub struct BaselinePorts {
     guidance_out: Option<Pub<GuidanceReference>>,
     /// ... or the guidance process's reference in (following).
     guidance_in: Option<Sub<GuidanceReference>>,
+    guidance_deadline: Deadline,
+    safe_speed_mps: f64,
 }
 
 impl BaselinePorts {
-    /// `in_charge`: publish on the command service the plant applies; otherwise on the baseline's
-    /// own (the NMPC's fallback). `follow_guidance`: track the guidance process's reference;
-    /// otherwise follow the own LOS and publish it as the guidance.
+    /// Opens the baseline's services. It always proposes on `fairway/control/baseline` (the
+    /// helm forwards it when it is in charge). `follow_guidance`: track the guidance process's
+    /// reference (when it is older than `[deadlines] guidance_s`, the own LOS at
+    /// `[helm] safe_speed_mps` instead); otherwise follow the own LOS and publish it as the
+    /// guidance.
     ///
     /// # Errors
     /// [`BusError`].
-    pub fn open(prefix: &str, in_charge: bool, follow_guidance: bool) -> Result<Self, BusError> {
+    pub fn open(
+        prefix: &str,
+        scenario: &Scenario,
+        follow_guidance: bool,
+    ) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Baseline, prefix)?;
-        let command = if in_charge {
-            bus.publisher(services::CONTROL_COMMAND)?
-        } else {
-            bus.publisher(services::CONTROL_BASELINE)?
-        };
+        let command = bus.publisher(services::CONTROL_BASELINE)?;
         let (guidance_out, guidance_in) = if follow_guidance {
             (None, Some(bus.subscriber(services::GUIDANCE, 2)?))
         } else {
@@ -43,6 +50,11 @@ impl BaselinePorts {
             command,
             guidance_out,
             guidance_in,
+            guidance_deadline: Deadline::new(
+                "guidance",
+                DeadlinesConfig::ns(scenario.deadlines.guidance_s),
+            ),
+            safe_speed_mps: scenario.helm.safe_speed_mps,
             bus,
         })
     }
@@ -61,7 +73,7 @@ impl BaselinePorts {
         if !ctl.due(h.sim_time_ns) {
             return Ok(Some(h.sim_time_ns));
         }
-        if !state.is_finite() {
+        if !state.is_valid() {
             health.counters().samples_skipped += 1;
             tracing::warn!("skipped a non-finite state (seq {})", h.seq);
             return Ok(Some(h.sim_time_ns));
@@ -72,10 +84,28 @@ impl BaselinePorts {
                 Some(k) => sub.latest_before(k)?,
                 None => sub.latest()?,
             };
-            // No reference yet: nothing to follow (the plant holds zero force until one comes).
-            if let Some((_, r)) = reference {
-                let command = ctl.step_reference(h.sim_time_ns, &state, &r);
-                self.command.send(stamp, &command)?;
+            let corrupt = reference.is_some_and(|(_, r)| !r.is_valid());
+            if corrupt {
+                health.counters().samples_skipped += 1;
+            }
+            let reference = reference.filter(|_| !corrupt);
+            let fresh = self
+                .guidance_deadline
+                .fresh(reference.as_ref().map(|(rh, _)| rh), h.sim_time_ns);
+            health.counters().stale_samples = self.guidance_deadline.stale_total() as u32;
+            match reference {
+                Some((_, r)) if fresh => {
+                    let command = ctl.step_reference(h.sim_time_ns, &state, &r);
+                    self.command.send(stamp, &command)?;
+                }
+                // Guidance gone stale (or corrupt) after it had spoken: the own LOS at the safe
+                // speed, without collision avoidance (the helm's NMPC has no guidance either).
+                Some(_) => {
+                    let out = ctl.step_capped(h.sim_time_ns, &state, self.safe_speed_mps);
+                    self.command.send(stamp, &out.command)?;
+                }
+                // No reference yet: nothing to follow.
+                None => {}
             }
         } else {
             let out = ctl.step(h.sim_time_ns, &state);

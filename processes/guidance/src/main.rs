@@ -11,7 +11,8 @@ fn main() {
     let scenario = Scenario::load(&args.scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
     let node = GuidanceNode::new(&scenario).unwrap_or_else(|e| exit_with(EXIT_BAD_INPUT, e));
     let stop = fairway_transport::shutdown::stop_flag();
-    let ports = GuidancePorts::open(&args.prefix).unwrap_or_else(|e| exit_with(EXIT_FAILURE, e));
+    let ports =
+        GuidancePorts::open(&args.prefix, &scenario).unwrap_or_else(|e| exit_with(EXIT_FAILURE, e));
     if let Err(e) = run(&scenario, node, ports, &stop) {
         exit_with(EXIT_FAILURE, e);
     }

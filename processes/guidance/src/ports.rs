@@ -9,16 +9,24 @@
 //! on `fairway/guidance` and, with it, the COLREG classification of every track on
 //! `fairway/guidance/colregs`. Malformed entries are counted in the heartbeat's
 //! `samples_skipped` and skipped.
+//!
+//! Deadlines (`[deadlines]`): tracks older than `tracks_s`, or (with a chart) grounding points
+//! older than `hazards_s`, or none at all that long after the start, make guidance slow the
+//! reference to `[helm] safe_speed_mps`; it keeps acting on the last picture it has. Each stale
+//! use is counted in the heartbeat's `stale_samples`.
 
 use crate::colreg::{Role, Situation};
 use crate::{EncounterStatus, Guidance, GuidanceParams, Mode, OwnShip, Track};
 use fairway_model::geometry::rotate_body_to_ned;
 use fairway_model::los::LosGuidance;
 use fairway_model::schedule::RateGrid;
+use fairway_scenario::deadlines::DeadlinesConfig;
 use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
+use fairway_transport::freshness::Deadline;
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::validate::{Validate, MAX_POSITION_M, MAX_SPEED_MPS};
 use fairway_types::{
     services, ColregEncounter, ColregRole, ColregSituation, ColregStatus, GroundingPoints,
     GuidanceMode, GuidanceReference, ProcessRole, SampleHeader, TrackList, TrackStatus,
@@ -49,14 +57,22 @@ pub fn params(c: &GuidanceConfig) -> GuidanceParams {
 
 /// The tracks guidance acts on from a tracker's list: confirmed and coasting ones (a tentative
 /// track is not yet a ship). Returns them and the number of entries skipped as malformed
-/// (unknown status, non-finite state).
+/// (unknown status, non-finite or absurd state: beyond the limits of `fairway_types::validate`).
 pub fn tracks_of_list(list: &TrackList) -> (Vec<Track>, u64) {
     let (mut tracks, mut bad) = (Vec::with_capacity(list.valid().len()), 0);
     for t in list.valid() {
         let state = [t.north_m, t.east_m, t.vel_north_mps, t.vel_east_mps];
         let status_ok =
             t.status == TrackStatus::Confirmed as u32 || t.status == TrackStatus::Coasting as u32;
-        if t.status > TrackStatus::Coasting as u32 || !state.iter().all(|v| v.is_finite()) {
+        let plausible =
+            state
+                .iter()
+                .zip([MAX_POSITION_M, MAX_POSITION_M, MAX_SPEED_MPS, MAX_SPEED_MPS]);
+        if t.status > TrackStatus::Coasting as u32
+            || !plausible
+                .into_iter()
+                .all(|(v, max)| v.is_finite() && v.abs() <= max)
+        {
             bad += 1;
             continue;
         }
@@ -218,14 +234,18 @@ pub struct GuidancePorts {
     hazards: Sub<GroundingPoints>,
     reference: Pub<GuidanceReference>,
     colregs: Pub<ColregStatus>,
+    tracks_deadline: Deadline,
+    /// Only with a chart: without one, tracking publishes no hazards.
+    hazards_deadline: Option<Deadline>,
+    safe_speed_mps: f64,
 }
 
 impl GuidancePorts {
-    /// Opens the ports.
+    /// Opens the ports, with the input deadlines of `scenario`.
     ///
     /// # Errors
     /// [`BusError`].
-    pub fn open(prefix: &str) -> Result<Self, BusError> {
+    pub fn open(prefix: &str, scenario: &Scenario) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Guidance, prefix)?;
         Ok(Self {
             state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
@@ -233,6 +253,17 @@ impl GuidancePorts {
             hazards: bus.subscriber(services::HAZARDS, PEER_BUFFER)?,
             reference: bus.publisher(services::GUIDANCE)?,
             colregs: bus.publisher(services::COLREGS)?,
+            tracks_deadline: Deadline::new(
+                "tracks",
+                DeadlinesConfig::ns(scenario.deadlines.tracks_s),
+            ),
+            hazards_deadline: scenario.chart.as_ref().map(|_| {
+                Deadline::new(
+                    "grounding points",
+                    DeadlinesConfig::ns(scenario.deadlines.hazards_s),
+                )
+            }),
+            safe_speed_mps: scenario.helm.safe_speed_mps,
             bus,
         })
     }
@@ -251,14 +282,44 @@ impl GuidancePorts {
         if !node.due(h.sim_time_ns) {
             return Ok(Some(h));
         }
-        if !s.is_finite() {
+        if !s.is_valid() {
             health.counters().samples_skipped += 1;
             return Ok(Some(h));
         }
+        // A list that fails its check as a whole (count beyond capacity, absurd values) is
+        // refused; single bad entries are skipped below.
+        let mut refused = 0;
+        let tracks = tracks.filter(|(_, l)| {
+            let ok = l.count as usize <= fairway_types::MAX_TRACKS;
+            refused += u64::from(!ok);
+            ok
+        });
+        let hazards = hazards.filter(|(_, g)| {
+            let ok = g.is_valid();
+            refused += u64::from(!ok);
+            ok
+        });
+        let now = h.sim_time_ns;
+        let mut stale = !self
+            .tracks_deadline
+            .fresh(tracks.as_ref().map(|(th, _)| th), now);
+        if let Some(d) = self.hazards_deadline.as_mut() {
+            stale |= !d.fresh(hazards.as_ref().map(|(gh, _)| gh), now);
+        }
+        health.counters().stale_samples = (self.tracks_deadline.stale_total()
+            + self
+                .hazards_deadline
+                .as_ref()
+                .map_or(0, Deadline::stale_total)) as u32;
         let (tracks, bad_tracks) = tracks.map_or((Vec::new(), 0), |(_, l)| tracks_of_list(&l));
         let (points, bad_points) = hazards.map_or((Vec::new(), 0), |(_, g)| points_of(&g));
-        health.counters().samples_skipped += bad_tracks + bad_points;
-        let (reference, colregs) = node.step(h.sim_time_ns, &s, &tracks, &points);
+        health.counters().samples_skipped += bad_tracks + bad_points + refused;
+        let (mut reference, colregs) = node.step(h.sim_time_ns, &s, &tracks, &points);
+        if stale {
+            // The picture of the surroundings is out of date: keep to the last one known (it
+            // is all there is) but slow to the safe speed.
+            reference.surge_des_mps = reference.surge_des_mps.min(self.safe_speed_mps);
+        }
         self.reference.send(Stamp::derived_from(&h), &reference)?;
         self.colregs.send(Stamp::derived_from(&h), &colregs)?;
         Ok(Some(h))
@@ -315,14 +376,18 @@ mod tests {
         list.tracks[1] = wire_track(2, TrackStatus::Confirmed, 200.0);
         list.tracks[2] = wire_track(3, TrackStatus::Coasting, 300.0);
         list.tracks[3] = wire_track(4, TrackStatus::Confirmed, f64::NAN);
+        list.tracks[5] = wire_track(6, TrackStatus::Confirmed, 1e300);
         list.tracks[4] = fairway_types::Track {
             status: 7,
             ..wire_track(5, TrackStatus::Confirmed, 1.0)
         };
-        list.count = 5;
+        list.count = 6;
         let (tracks, bad) = tracks_of_list(&list);
         assert_eq!(tracks.iter().map(|t| t.id).collect::<Vec<_>>(), [2, 3]);
-        assert_eq!(bad, 2, "NaN state and unknown status are counted");
+        assert_eq!(
+            bad, 3,
+            "NaN and 1e300 states and unknown status are counted"
+        );
         assert_eq!(tracks[0].position, [200.0, 5.0]);
         assert_eq!(tracks[0].velocity, [-7.0, 0.0]);
         // A count beyond the capacity reads the capacity, no more.

@@ -18,8 +18,6 @@ use fairway_types::{
 pub const COMMAND_SOLUTION: u32 = 0;
 /// `ControlCommand::status`: the shifted previous plan's next input (the solve failed).
 pub const COMMAND_PREVIOUS_PLAN: u32 = 1;
-/// `ControlCommand::status`: the baseline's command, forwarded (source `Pid`).
-pub const COMMAND_BASELINE: u32 = 2;
 
 /// What the controller reads at a sample.
 #[derive(Debug, Clone, Copy, Default)]
@@ -30,14 +28,12 @@ pub struct Inputs<'a> {
     pub guidance: Option<&'a GuidanceReference>,
     /// The observer's estimate (used only when `healthy == 1` and the observer is on).
     pub disturbance: Option<&'a DisturbanceEstimate>,
-    /// The baseline's command (the fallback).
-    pub baseline: Option<&'a ControlCommand>,
 }
 
 /// What one sample produces.
 #[derive(Debug, Clone)]
 pub struct StepOutput {
-    /// The command to publish (`None`: nothing to apply yet).
+    /// The proposal to publish for the helm (`None`: nothing to propose yet).
     pub command: Option<ControlCommand>,
     /// The predicted trajectory.
     pub plan: Box<NmpcPlan>,
@@ -111,7 +107,9 @@ impl NmpcController {
         self.kind
     }
 
-    /// Who is in charge: this NMPC's kind, or `Pid` while the baseline drives.
+    /// Who should be in charge by this NMPC's own count of failures: its kind, or `Pid` after
+    /// `failures_to_fallback` failures until `successes_to_recover` successes (the helm applies
+    /// the same rule to the proposals and decides).
     pub fn in_charge(&self) -> ControllerKind {
         match self.fallback.in_charge() {
             InCharge::Nmpc => self.kind,
@@ -123,12 +121,6 @@ impl NmpcController {
     /// its data).
     pub fn due(&self, sim_time_ns: u64) -> bool {
         self.next_due_ns.is_none_or(|t| sim_time_ns >= t)
-    }
-
-    /// The baseline's command to forward between samples while the baseline is in charge
-    /// (`None` while the NMPC is): the plant then sees the baseline at the baseline's rate.
-    pub fn baseline_command(&self, baseline: &ControlCommand) -> Option<ControlCommand> {
-        (self.fallback.in_charge() == InCharge::Baseline).then(|| forwarded(baseline))
     }
 
     /// One sample at `sim_time_ns`. `None` (and the sample stays due) until state and
@@ -202,15 +194,12 @@ impl NmpcController {
                 status,
             }
         };
-        let (command, in_charge) = match action {
-            Action::ApplySolution => (own(COMMAND_SOLUTION), self.kind),
-            Action::ApplyPreviousPlan => (own(COMMAND_PREVIOUS_PLAN), self.kind),
-            Action::ApplyBaseline => match inputs.baseline {
-                Some(b) => (forwarded(b), ControllerKind::Pid),
-                // No baseline heard yet: keep to the shifted plan rather than drop the helm.
-                None => (own(COMMAND_PREVIOUS_PLAN), self.kind),
-            },
+        // A failed solve proposes the shifted previous plan; the helm counts it as a failure.
+        let command = match action {
+            Action::ApplySolution => own(COMMAND_SOLUTION),
+            Action::ApplyPreviousPlan | Action::ApplyBaseline => own(COMMAND_PREVIOUS_PLAN),
         };
+        let in_charge = self.in_charge();
         let status = NmpcStatus {
             solve_time_ns: (report.solve_time_s * 1e9).round() as u64,
             cost: report.cost,
@@ -230,14 +219,6 @@ impl NmpcController {
             status,
             report,
         })
-    }
-}
-
-fn forwarded(b: &ControlCommand) -> ControlCommand {
-    ControlCommand {
-        source: ControllerKind::Pid as u32,
-        status: COMMAND_BASELINE,
-        ..*b
     }
 }
 

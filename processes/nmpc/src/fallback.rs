@@ -1,4 +1,6 @@
-//! Who drives the boat when solves fail: plain logic, fed with one outcome per solve.
+//! Who should drive the boat when solves fail, by the NMPC's own count: plain logic, fed with
+//! one outcome per solve. The helm applies the same rule to the proposals and decides; the
+//! NMPC uses its count to drop a plan that says nothing any more and reports it in its status.
 //!
 //! ```text
 //!                 success: apply the solution
@@ -12,7 +14,7 @@
 //!   in a row    |    |  (the baseline's command from then on)
 //!               |    v
 //!          +--------------+  failure, or fewer than 2 successes in a row:
-//!          | baseline in  |  forward the baseline's command (source Pid)
+//!          | baseline in  |  the helm forwards the baseline's proposal
 //!          | charge       |
 //!          +--------------+
 //! ```
@@ -24,7 +26,7 @@
 pub enum InCharge {
     /// The NMPC (its solution, or its shifted previous plan after a failure).
     Nmpc,
-    /// The baseline LOS + PID, forwarded by the NMPC process.
+    /// The baseline LOS + PID (the helm forwards its proposal).
     Baseline,
 }
 
@@ -35,7 +37,7 @@ pub enum Action {
     ApplySolution,
     /// The shifted previous plan's next input.
     ApplyPreviousPlan,
-    /// The baseline's command.
+    /// The baseline's command (the NMPC proposes its shifted plan, marked as a failure).
     ApplyBaseline,
 }
 

@@ -171,24 +171,23 @@
 //!
 //! Every clarabel status is mapped ([`qp::outcome_of`]): `Solved` and `AlmostSolved` apply;
 //! infeasible (also "almost"), iteration or time limit, numerical error, insufficient progress,
-//! callback or unsolved do not, and then the shifted previous plan's next input is applied.
-//! After `failures_to_fallback` (3) failures in a row the baseline's command (from
-//! `fairway/control/baseline`, forwarded with source `Pid`, also between samples as each new
-//! one arrives) takes over until `successes_to_recover` (2) solves succeed in a row (see
-//! [`fallback`]). `NmpcStatus::in_charge` says who drives; `ControlCommand::status` is 0 for a
-//! fresh solution, 1 for the shifted previous plan, 2 for a forwarded baseline command. With no
-//! baseline command heard yet the NMPC keeps to its shifted plan.
+//! callback or unsolved do not, and then the shifted previous plan's next input is proposed.
+//! The NMPC only proposes (`fairway/control/nmpc`); the helm (`fairway-helm`) decides who
+//! drives. `ControlCommand::status` is 0 for a fresh solution and 1 for the shifted previous
+//! plan (a failed solve): the helm hands over to the baseline after `failures_to_fallback` (3)
+//! failures in a row and takes back after `successes_to_recover` (2) valid solves. The NMPC
+//! keeps the same count itself ([`fallback`]): `NmpcStatus::in_charge` says who should drive by
+//! that count, and after the third failure the old plan is dropped, so the next try starts afresh.
 //!
 //! # The process
 //!
-//! `fairway-nmpc --scenario S --prefix P [--in-charge] [--no-observer]`. It reads the own-ship
-//! state (newest), guidance, the disturbance estimate and the baseline's command (in lockstep the
-//! newest sample of a tick before the current one), solves every `dt_s` of simulated time from
-//! the first tick with state and guidance, and publishes the command (with `--in-charge`, on
-//! `fairway/control/command`), the plan (`fairway/nmpc/plan`) and the status
-//! (`fairway/nmpc/status`), once per sample: the plant holds the command in between. In
-//! lockstep it acknowledges every tick (the final one without acting). `--no-observer` is the
-//! paper's comparison: d = 0 and source `NmpcNoObserver`.
+//! `fairway-nmpc --scenario S --prefix P [--no-observer]`. It reads the own-ship state (newest),
+//! guidance and the disturbance estimate (in lockstep the newest sample of a tick before the
+//! current one), solves every `dt_s` of simulated time from the first tick with state and
+//! guidance, and publishes its proposal (`fairway/control/nmpc`), the plan (`fairway/nmpc/plan`)
+//! and the status (`fairway/nmpc/status`), once per sample: the helm forwards the proposal and
+//! the plant holds it in between. In lockstep it acknowledges every tick (the final one without
+//! acting). `--no-observer` is the paper's comparison: d = 0 and source `NmpcNoObserver`.
 //!
 //! # Dump format
 //!

@@ -1,6 +1,6 @@
 //! `fairway-nmpc`: the NMPC process (see the crate docs).
 //!
-//! `fairway-nmpc --scenario S --prefix P [--in-charge] [--no-observer]`
+//! `fairway-nmpc --scenario S --prefix P [--no-observer]`
 
 use clap::Parser;
 use fairway_nmpc::controller::NmpcController;
@@ -38,7 +38,7 @@ fn main() {
         if args.no_observer { "off" } else { "on" }
     );
     let stop = fairway_transport::shutdown::stop_flag();
-    let ports = NmpcPorts::open(&args.process.prefix, args.process.in_charge)
+    let ports = NmpcPorts::open(&args.process.prefix, &scenario)
         .unwrap_or_else(|e| fail(EXIT_FAILURE, e.to_string()));
     if let Err(e) = run(&scenario, ctl, ports, &stop) {
         fail(EXIT_FAILURE, e.to_string());

@@ -1,16 +1,23 @@
 //! The NMPC's adapter to the bus.
 //!
-//! Reads: own-ship state (newest), guidance, disturbance estimate and the baseline's command
-//! (in lockstep the newest of ticks before the current one, so every run reads the same
-//! samples). Writes, once per sample: the command (only with `--in-charge`), the plan and the
-//! status. While the baseline is in charge it also forwards each new baseline command as it
-//! arrives (at the baseline's rate, not only at its own).
+//! Reads: own-ship state (newest), guidance and the disturbance estimate (in lockstep the newest
+//! of ticks before the current one, so every run reads the same samples). Writes, once per
+//! sample: the proposal (`fairway/control/nmpc`, for the helm), the plan and the status.
+//!
+//! Deadlines (`[deadlines]`): a state older than `state_s` (realtime: judged by the wall time
+//! since it was published, scaled) or guidance older than `guidance_s` makes the NMPC propose
+//! nothing, so the helm hands over; an estimate older than `estimate_s` is replaced by d = 0.
+//! Stale inputs are counted in the heartbeat's `stale_samples`, corrupt ones (non-finite or out
+//! of range) in `samples_skipped`.
 
 use crate::controller::{Inputs, NmpcController};
+use fairway_scenario::deadlines::DeadlinesConfig;
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
+use fairway_transport::freshness::Deadline;
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::validate::Validate;
 use fairway_types::{
     services, ControlCommand, ControllerKind, DisturbanceEstimate, GuidanceReference, HealthState,
     NmpcPlan, NmpcStatus, ProcessRole, VesselStateSample,
@@ -26,40 +33,53 @@ pub struct NmpcPorts {
     state: Sub<VesselStateSample>,
     guidance: Sub<GuidanceReference>,
     disturbance: Sub<DisturbanceEstimate>,
-    baseline: Sub<ControlCommand>,
-    command: Option<Pub<ControlCommand>>,
+    proposal: Pub<ControlCommand>,
     plan: Pub<NmpcPlan>,
     status: Pub<NmpcStatus>,
-    last_forwarded: Option<(u64, u64)>,
+    deadlines: InputDeadlines,
+}
+
+/// The deadlines of the NMPC's inputs (`[deadlines]`).
+struct InputDeadlines {
+    state: Deadline,
+    guidance: Deadline,
+    estimate: Deadline,
+    time_scale: f64,
+}
+
+impl InputDeadlines {
+    fn of(scenario: &Scenario) -> Self {
+        let d = &scenario.deadlines;
+        let ns = DeadlinesConfig::ns;
+        Self {
+            state: Deadline::new("own-ship state", ns(d.state_s)),
+            guidance: Deadline::new("guidance", ns(d.guidance_s)),
+            estimate: Deadline::new("disturbance estimate", ns(d.estimate_s)),
+            time_scale: scenario.clock.time_scale,
+        }
+    }
 }
 
 impl NmpcPorts {
-    /// `in_charge`: publish commands on the service the plant applies; otherwise run in shadow
-    /// (plan and status only).
+    /// Opens the NMPC's services, with the input deadlines of `scenario`.
     ///
     /// # Errors
     /// [`BusError`].
-    pub fn open(prefix: &str, in_charge: bool) -> Result<Self, BusError> {
+    pub fn open(prefix: &str, scenario: &Scenario) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Nmpc, prefix)?;
         Ok(Self {
             state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
             guidance: bus.subscriber(services::GUIDANCE, PEER_BUFFER)?,
             disturbance: bus.subscriber(services::DISTURBANCE, PEER_BUFFER)?,
-            baseline: bus.subscriber(services::CONTROL_BASELINE, PEER_BUFFER)?,
-            command: if in_charge {
-                Some(bus.publisher(services::CONTROL_COMMAND)?)
-            } else {
-                None
-            },
+            proposal: bus.publisher(services::CONTROL_NMPC)?,
             plan: bus.publisher(services::NMPC_PLAN)?,
             status: bus.publisher(services::NMPC_STATUS)?,
-            last_forwarded: None,
+            deadlines: InputDeadlines::of(scenario),
             bus,
         })
     }
 
-    /// One wake-up: a sample if due, else forwarding the baseline if it is in charge.
-    /// Returns the simulated time of the state it saw.
+    /// One wake-up: a sample if due. Returns the simulated time of the state it saw.
     fn cycle(
         &mut self,
         ctl: &mut NmpcController,
@@ -71,20 +91,39 @@ impl NmpcPorts {
         };
         let guidance = self.guidance.latest_peer(tick)?;
         let disturbance = self.disturbance.latest_peer(tick)?;
-        let baseline = self.baseline.latest_peer(tick)?;
         let stamp = Stamp::derived_from(&h);
-        let baseline_id = baseline.map(|(bh, _)| (bh.epoch, bh.seq));
         if ctl.due(h.sim_time_ns) {
+            let now = h.sim_time_ns;
+            let d = &mut self.deadlines;
+            // A stale state or guidance: no proposal (the helm hands over); a stale estimate:
+            // d = 0. Corrupt samples are refused the same way, and counted.
+            let state_age = (tick.is_none()).then(|| Deadline::wall_age_ns(&h, d.time_scale));
+            let state_ok = d.state.fresh_age(state_age.or(Some(0)), now);
+            let valid = |ok: bool, skipped: &mut u64| {
+                if !ok {
+                    *skipped += 1;
+                }
+                ok
+            };
+            let skipped = &mut health.counters().samples_skipped;
+            let state = (state_ok && valid(state.is_valid(), skipped)).then_some(state);
+            let guidance = d
+                .guidance
+                .filter(guidance, now)
+                .filter(|(_, g)| valid(g.is_valid(), skipped));
+            let disturbance = d
+                .estimate
+                .filter(disturbance, now)
+                .filter(|(_, e)| valid(e.is_valid(), skipped));
+            health.counters().stale_samples = (d.state.stale_total()
+                + d.guidance.stale_total()
+                + d.estimate.stale_total()) as u32;
             let inputs = Inputs {
-                state: Some(&state),
+                state: state.as_ref(),
                 guidance: guidance.as_ref().map(|(_, g)| g),
                 disturbance: disturbance.as_ref().map(|(_, d)| d),
-                baseline: baseline.as_ref().map(|(_, b)| b),
             };
             let out = ctl.step(h.sim_time_ns, &inputs);
-            if out.is_none() && guidance.is_some() {
-                health.counters().samples_skipped += 1;
-            }
             if let Some(out) = out {
                 if !out.report.applied() {
                     health.counters().errors += 1;
@@ -99,21 +138,11 @@ impl NmpcPorts {
                 } else {
                     HealthState::Running
                 });
-                if let (Some(c), Some(pubc)) = (out.command, self.command.as_mut()) {
-                    pubc.send(stamp, &c)?;
-                    if c.source == ControllerKind::Pid as u32 {
-                        self.last_forwarded = baseline_id;
-                    }
+                if let Some(c) = out.command {
+                    self.proposal.send(stamp, &c)?;
                 }
                 self.plan.send(stamp, &out.plan)?;
                 self.status.send(stamp, &out.status)?;
-            }
-        } else if let (Some((_, b)), Some(pubc)) = (baseline, self.command.as_mut()) {
-            if baseline_id != self.last_forwarded {
-                if let Some(c) = ctl.baseline_command(&b) {
-                    pubc.send(stamp, &c)?;
-                    self.last_forwarded = baseline_id;
-                }
             }
         }
         Ok(Some(h.sim_time_ns))
@@ -121,7 +150,7 @@ impl NmpcPorts {
 }
 
 /// How the process is paced: every plant tick in lockstep; in realtime ten wakes per simulated
-/// second, solving when due and forwarding the baseline in between while it is in charge.
+/// second, solving when due.
 pub fn pace(scenario: &Scenario) -> Pace {
     Pace::for_rate(
         scenario.clock.mode == ClockMode::Lockstep,

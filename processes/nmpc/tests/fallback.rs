@@ -4,7 +4,7 @@ mod common;
 
 use common::{guidance, run, sample};
 use fairway_model::params::VesselParams;
-use fairway_nmpc::controller::{Inputs, NmpcController, COMMAND_BASELINE, COMMAND_PREVIOUS_PLAN};
+use fairway_nmpc::controller::{Inputs, NmpcController, COMMAND_PREVIOUS_PLAN};
 use fairway_nmpc::sim::Plant;
 use fairway_scenario::nmpc::NmpcConfig;
 use fairway_types::{
@@ -69,20 +69,19 @@ fn an_infeasible_bound_hands_over_to_the_baseline_and_back() {
         assert_eq!(c.status, COMMAND_PREVIOUS_PLAN);
         assert_eq!(out.status.in_charge, ControllerKind::Nmpc as u32);
     }
-    // From the third on: the baseline's command, forwarded as Pid, also between samples.
+    // From the third on the status says the baseline should drive; the NMPC never forwards it:
+    // it keeps proposing its shifted plan, marked as a failure, and the helm decides.
     for out in &o[2..] {
         let c = out.command.unwrap();
         assert_eq!(out.status.in_charge, ControllerKind::Pid as u32);
         assert_eq!(
             (c.source, c.status),
-            (ControllerKind::Pid as u32, COMMAND_BASELINE)
+            (ControllerKind::Nmpc as u32, COMMAND_PREVIOUS_PLAN)
         );
-        assert_eq!((c.tau_surge_n, c.tau_yaw_nm), (4321.0, -123.0));
     }
     assert_eq!(ctl.in_charge(), ControllerKind::Pid);
     let last = t.applied.last().unwrap();
-    assert_eq!(last.source, ControllerKind::Pid as u32);
-    assert!(ctl.baseline_command(&baseline()).is_some());
+    assert_eq!(last.source, ControllerKind::Pid as u32, "the test's helm");
 
     // Bounds restored: one success is not enough, the second takes back over.
     ctl.nmpc_mut().set_bounds(good);
@@ -103,11 +102,10 @@ fn an_infeasible_bound_hands_over_to_the_baseline_and_back() {
         t.outputs[1].command.unwrap().source,
         ControllerKind::Nmpc as u32
     );
-    assert!(ctl.baseline_command(&baseline()).is_none());
 }
 
 #[test]
-fn an_iteration_limit_is_a_failure_too_and_no_baseline_keeps_the_plan() {
+fn an_iteration_limit_is_a_failure_too_and_the_plan_is_still_proposed() {
     let cfg = NmpcConfig {
         max_iter: 1,
         ..Default::default()
@@ -125,7 +123,8 @@ fn an_iteration_limit_is_a_failure_too_and_no_baseline_keeps_the_plan() {
     );
     for out in &t.outputs {
         assert_eq!(out.status.solver_status, SolverOutcome::Limit as u32);
-        // Without a baseline command to forward the NMPC keeps its shifted plan.
+        // The NMPC proposes its shifted plan, marked as a failure.
+        assert_eq!(out.command.unwrap().status, COMMAND_PREVIOUS_PLAN);
         assert_eq!(out.command.unwrap().source, ControllerKind::Nmpc as u32);
         assert!(out.command.unwrap().tau_surge_n.is_finite());
     }
@@ -151,7 +150,6 @@ fn the_estimate_is_used_only_when_healthy_and_never_without_the_observer() {
             state: Some(&state),
             guidance: Some(&g),
             disturbance: Some(&d),
-            baseline: None,
         };
         let out = ctl.step(0, &inputs).unwrap();
         assert_eq!(out.status.disturbance_used, used, "{observer} {healthy}");

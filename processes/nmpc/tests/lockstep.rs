@@ -1,9 +1,9 @@
 //! The NMPC's `run` over the real transport in lockstep, in one process: the test plays the
-//! plant (clock, state, applying the command), guidance and the baseline. Each test has its own
-//! iceoryx2 prefix.
+//! plant (clock, state, applying the proposal as the helm would while the NMPC is in charge) and
+//! guidance. Each test has its own iceoryx2 prefix.
 
 use fairway_model::geometry::wrap_pi;
-use fairway_nmpc::controller::{NmpcController, COMMAND_BASELINE};
+use fairway_nmpc::controller::{NmpcController, COMMAND_PREVIOUS_PLAN};
 use fairway_nmpc::ports::{run, NmpcPorts};
 use fairway_nmpc::sim::Plant;
 use fairway_scenario::Scenario;
@@ -54,14 +54,14 @@ struct Run {
     plant: Plant,
 }
 
-/// Plays plant, guidance (psi_des, u_des) and a constant baseline for `s.duration_s`.
-fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64, base: ControlCommand) -> Run {
+/// Plays plant and guidance (psi_des, u_des) for `s.duration_s`.
+fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64) -> Run {
     let stop = Arc::new(AtomicBool::new(false));
     let (ready_tx, ready_rx) = mpsc::channel();
     let (sc, p, st) = (s.clone(), prefix.to_string(), stop.clone());
     let handle = std::thread::spawn(move || {
         let ctl = NmpcController::from_scenario(&sc, true).unwrap();
-        let ports = NmpcPorts::open(&p, true).unwrap();
+        let ports = NmpcPorts::open(&p, &sc).unwrap();
         ready_tx.send(()).unwrap();
         run(&sc, ctl, ports, &st).unwrap();
     });
@@ -73,14 +73,11 @@ fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64, base: ControlC
         .publisher::<VesselStateSample>(services::OWNSHIP_STATE)
         .unwrap();
     let mut commands = bus
-        .subscriber::<ControlCommand>(services::CONTROL_COMMAND, 4)
+        .subscriber::<ControlCommand>(services::CONTROL_NMPC, 4)
         .unwrap();
     let peers = Bus::new(ProcessRole::Baseline, prefix).unwrap();
     let mut guidance = peers
         .publisher::<GuidanceReference>(services::GUIDANCE)
-        .unwrap();
-    let mut baseline = peers
-        .publisher::<ControlCommand>(services::CONTROL_BASELINE)
         .unwrap();
     let rec = Bus::new(ProcessRole::Recorder, prefix).unwrap();
     let mut statuses = rec
@@ -117,7 +114,7 @@ fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64, base: ControlC
             ..Default::default()
         };
         state_pub.send(stamp, &state).unwrap();
-        // Guidance and baseline as peers at 10 Hz (the NMPC reads them from earlier ticks).
+        // Guidance as a peer at 10 Hz (the NMPC reads it from earlier ticks).
         if k % 5 == 0 {
             let g = GuidanceReference {
                 heading_des_rad: psi_des,
@@ -125,7 +122,6 @@ fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64, base: ControlC
                 ..Default::default()
             };
             guidance.send(stamp, &g).unwrap();
-            baseline.send(stamp, &base).unwrap();
         }
         let flags = if k == last_tick { TICK_FLAG_FINAL } else { 0 };
         let tick = ClockTick {
@@ -162,13 +158,7 @@ fn lockstep(s: &Scenario, prefix: &str, psi_des: f64, u_des: f64, base: ControlC
 fn lockstep_heading_and_speed_step_over_the_bus() {
     let prefix = prefix("ok");
     let s = scenario(30.0, "");
-    let r = lockstep(
-        &s,
-        &prefix,
-        45f64.to_radians(),
-        8.0,
-        ControlCommand::default(),
-    );
+    let r = lockstep(&s, &prefix, 45f64.to_radians(), 8.0);
     clean_up(&prefix);
 
     // Guidance of tick 0 is readable from tick 1 on: samples at ticks 1, 26, 51, ...
@@ -195,17 +185,11 @@ fn lockstep_heading_and_speed_step_over_the_bus() {
 }
 
 #[test]
-fn lockstep_failures_forward_the_baseline_over_the_bus() {
+fn lockstep_failures_are_proposed_as_failures_over_the_bus() {
     let prefix = prefix("fb");
     // One interior-point iteration never solves: every sample fails with Limit.
     let s = scenario(5.0, "max_iter = 1");
-    let base = ControlCommand {
-        tau_surge_n: 5000.0,
-        tau_yaw_nm: 100.0,
-        source: ControllerKind::Pid as u32,
-        ..Default::default()
-    };
-    let r = lockstep(&s, &prefix, 0.0, 7.0, base);
+    let r = lockstep(&s, &prefix, 0.0, 7.0);
     clean_up(&prefix);
 
     assert_eq!(r.statuses.len(), 10);
@@ -218,19 +202,13 @@ fn lockstep_failures_forward_the_baseline_over_the_bus() {
         };
         assert_eq!(st.in_charge, expect as u32, "sample {i}");
     }
-    // From the third failure (tick 51) every new baseline command is forwarded, at the
-    // baseline's 10 Hz rate.
-    let forwarded: Vec<_> = r
-        .commands
-        .iter()
-        .filter(|(_, c)| c.source == ControllerKind::Pid as u32)
-        .collect();
-    assert_eq!(forwarded[0].0, 51);
-    assert!(forwarded.len() >= 20, "{}", forwarded.len());
-    for (_, c) in &forwarded {
+    // One proposal per sample, each the shifted plan marked as a failed solve: the NMPC never
+    // forwards the baseline (the helm decides).
+    assert_eq!(r.commands.len(), 10);
+    for (_, c) in &r.commands {
         assert_eq!(
-            (c.tau_surge_n, c.tau_yaw_nm, c.status),
-            (5000.0, 100.0, COMMAND_BASELINE)
+            (c.source, c.status),
+            (ControllerKind::Nmpc as u32, COMMAND_PREVIOUS_PLAN)
         );
     }
 }

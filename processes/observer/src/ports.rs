@@ -17,6 +17,7 @@ use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::health::HealthReporter;
 use fairway_transport::lockstep::LockstepParticipant;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::validate::Validate;
 use fairway_types::{
     services, AppliedForces, ClockTick, DisturbanceEstimate, HealthState, ProcessRole,
     SampleHeader, VesselStateSample, TICK_FLAG_FINAL,
@@ -125,6 +126,7 @@ pub struct ObserverPorts {
     applied: Sub<AppliedForces>,
     disturbance: Pub<DisturbanceEstimate>,
     joiner: TickJoiner,
+    rejected: u64,
 }
 
 impl ObserverPorts {
@@ -139,6 +141,7 @@ impl ObserverPorts {
             applied: bus.subscriber(services::OWNSHIP_APPLIED, INPUT_BUFFER)?,
             disturbance: bus.publisher(services::DISTURBANCE)?,
             joiner: TickJoiner::default(),
+            rejected: 0,
             bus,
         })
     }
@@ -154,8 +157,23 @@ impl ObserverPorts {
         health: &mut HealthReporter,
     ) -> Result<Option<u64>, BusError> {
         let joiner = &mut self.joiner;
-        self.state.drain(|h, s| joiner.push_state(*h, *s))?;
-        self.applied.drain(|h, a| joiner.push_applied(*h, *a))?;
+        // Out-of-range samples are refused here (non-finite ones the observer skips itself):
+        // the tick then lacks that input and the observer does not update on it.
+        let rejected = &mut self.rejected;
+        self.state.drain(|h, s| {
+            if s.is_valid() {
+                joiner.push_state(*h, *s);
+            } else {
+                *rejected += 1;
+            }
+        })?;
+        self.applied.drain(|h, a| {
+            if a.is_valid() {
+                joiner.push_applied(*h, *a);
+            } else {
+                *rejected += 1;
+            }
+        })?;
         let mut last = None;
         let resets_before = observer.stats().resets;
         while let Some(inputs) = self.joiner.pop() {
@@ -176,7 +194,7 @@ impl ObserverPorts {
         }
         let stats = observer.stats();
         let c = health.counters();
-        c.samples_skipped = stats.inputs_skipped;
+        c.samples_skipped = stats.inputs_skipped + self.rejected;
         c.errors += u64::from(stats.resets - resets_before);
         health.set_state(if observer.is_recovering() {
             HealthState::Degraded

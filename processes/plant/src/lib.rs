@@ -3,9 +3,11 @@
 //! [`PlantSim`] integrates the own ship's truth (Telemetron model, RK4, wind, waves, current,
 //! input saturation) and the target ships (same model, each following its own waypoints with
 //! LOS + the feedback-linearising PID, undisturbed and never manoeuvring for the own ship). The
-//! command is a zero-order hold: the latest one applies until a newer one arrives, and one older
-//! than `command_timeout_s` is dropped for zero force (the boat coasts to a stop rather than
-//! holding a stale rudder). Measured state is truth plus seeded white noise. The target
+//! command is a zero-order hold: the latest one applies until a newer one arrives. When none
+//! has arrived for longer than `[helm] mrc_timeout_s` (1.0 s: the helm fell silent) the plant
+//! applies the minimum-risk condition itself ([`fairway_model::mrc`], the rule the helm and a
+//! hardware bridge apply): hold the last good heading on the measured state, slow to the safe
+//! speed, then stop. Measured state is truth plus seeded white noise. The target
 //! sensors ([`sensors`]: radar and AIS) see the targets from the own ship.
 //!
 //! No IPC and no clock here: [`ports`] ties it to the bus and chooses lockstep or realtime.
@@ -20,9 +22,11 @@ use fairway_model::dynamics::{equivalent_disturbance, saturate, Tau, VesselState
 use fairway_model::environment::{current_body, EnvSample, Environment};
 use fairway_model::geometry::wrap_pi;
 use fairway_model::los::LosGuidance;
+use fairway_model::mrc::MinimumRisk;
 use fairway_model::params::VesselParams;
 use fairway_model::pid::FlshController;
 use fairway_scenario::{convert, Scenario};
+use fairway_types::validate::Validate;
 use fairway_types::{
     AisReports, AppliedForces, BodyForce, ControlCommand, ControllerKind, RadarScan, TargetShip,
     TargetShips, TrueDisturbance, VesselStateSample, MAX_TARGETS,
@@ -30,9 +34,6 @@ use fairway_types::{
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
-
-/// A command older than this is dropped (zero force) \[s\].
-pub const COMMAND_TIMEOUT_S: f64 = 2.0;
 
 /// Building the plant failed.
 #[derive(Debug, thiserror::Error)]
@@ -131,6 +132,7 @@ pub struct PlantSim {
     tick: u64,
     applied: AppliedForces,
     command: Option<(ControlCommand, u64)>,
+    mrc: MinimumRisk,
     target_sensors: sensors::TargetSensors,
     sensed: sensors::SensorOutputs,
 }
@@ -184,6 +186,14 @@ impl PlantSim {
             tick: 0,
             applied: AppliedForces::default(),
             command: None,
+            mrc: {
+                let mut mrc = MinimumRisk::new(
+                    scenario.helm.mrc(),
+                    convert::flsh_gains(&scenario.controller.pid),
+                );
+                mrc.start(0);
+                mrc
+            },
             target_sensors,
             sensed,
         })
@@ -209,28 +219,36 @@ impl PlantSim {
         &self.targets
     }
 
-    /// Takes a new command (zero-order hold from now on); `sim_time_ns` is the time of the state
-    /// it was computed from. Commands with non-finite forces are refused (returns false).
+    /// Takes a new command (zero-order hold from now on, ending a minimum-risk condition);
+    /// `sim_time_ns` is the time of the state it was computed from. A command with a non-finite
+    /// or out-of-range field is refused (returns false).
     pub fn set_command(&mut self, command: &ControlCommand, sim_time_ns: u64) -> bool {
-        if !(command.tau_surge_n.is_finite() && command.tau_yaw_nm.is_finite()) {
+        if !command.is_valid() {
             return false;
         }
         self.command = Some((*command, sim_time_ns));
+        self.mrc
+            .valid_command(self.sim_time_ns(), command.heading_ref_rad);
         true
+    }
+
+    /// Whether the plant applies the minimum-risk condition now (no command for too long).
+    pub fn in_mrc(&self) -> bool {
+        self.mrc.due(self.sim_time_ns())
     }
 
     /// Advances the world by one step.
     pub fn step(&mut self) {
         let now_ns = self.sim_time_ns();
         let t_s = now_ns as f64 * 1e-9;
-        let (commanded, source, age_ns) = match self.command {
-            Some((c, at)) if (now_ns.saturating_sub(at)) as f64 * 1e-9 <= COMMAND_TIMEOUT_S => (
-                Tau::control(c.tau_surge_n, c.tau_yaw_nm),
-                c.source,
-                now_ns.saturating_sub(at),
-            ),
-            Some((c, at)) => (Tau::control(0.0, 0.0), c.source, now_ns.saturating_sub(at)),
-            None => (Tau::control(0.0, 0.0), ControllerKind::None as u32, 0),
+        let age_ns = self.command.map_or(0, |(_, at)| now_ns.saturating_sub(at));
+        let (commanded, source) = match self.mrc.command(now_ns, &self.measured, &self.params) {
+            Some(m) => (m.tau, ControllerKind::Mrc as u32),
+            None => match self.command {
+                Some((c, _)) => (Tau::control(c.tau_surge_n, c.tau_yaw_nm), c.source),
+                // Before the first command, within the timeout: no force.
+                None => (Tau::control(0.0, 0.0), ControllerKind::None as u32),
+            },
         };
         let applied = saturate(&self.params, commanded);
         let env = self.env_now;

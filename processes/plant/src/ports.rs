@@ -36,6 +36,7 @@ pub struct PlantPorts {
     radar: Pub<RadarScan>,
     ais: Pub<AisReports>,
     command: Sub<ControlCommand>,
+    in_mrc: bool,
 }
 
 impl PlantPorts {
@@ -55,6 +56,7 @@ impl PlantPorts {
             radar: bus.publisher(services::RADAR)?,
             ais: bus.publisher(services::AIS)?,
             command: bus.subscriber(services::CONTROL_COMMAND, 1)?,
+            in_mrc: false,
             bus,
         })
     }
@@ -89,7 +91,27 @@ impl PlantPorts {
         if let Some((h, c)) = newest {
             if !sim.set_command(&c, h.sim_time_ns) {
                 health.counters().samples_skipped += 1;
-                tracing::warn!("skipped a command with non-finite forces (seq {})", h.seq);
+                tracing::warn!(
+                    "skipped a command with non-finite or absurd fields (seq {})",
+                    h.seq
+                );
+            }
+        }
+        let mrc = sim.in_mrc();
+        if mrc != self.in_mrc {
+            self.in_mrc = mrc;
+            if mrc {
+                tracing::warn!(
+                    "t = {:.2} s: no command for too long: minimum-risk condition",
+                    sim.sim_time_ns() as f64 * 1e-9
+                );
+                health.set_state(HealthState::Degraded);
+            } else {
+                tracing::info!(
+                    "t = {:.2} s: commands again",
+                    sim.sim_time_ns() as f64 * 1e-9
+                );
+                health.set_state(HealthState::Running);
             }
         }
         Ok(())

@@ -20,9 +20,14 @@ fn command(surge: f64, yaw: f64) -> ControlCommand {
 }
 
 #[test]
-fn zero_order_hold_applies_the_latest_command_until_it_times_out() {
-    let mut sim = PlantSim::new(&scenario("")).unwrap();
-    assert!(sim.set_command(&command(20_000.0, 100.0), 0));
+fn zero_order_hold_applies_the_latest_command_until_the_minimum_risk_condition() {
+    let mut sim = PlantSim::new(&scenario(
+        "[helm]\nsafe_speed_mps = 3.0\nsafe_speed_hold_s = 20.0\n",
+    ))
+    .unwrap();
+    let mut c = command(20_000.0, 100.0);
+    c.heading_ref_rad = 0.2;
+    assert!(sim.set_command(&c, 0));
     for _ in 0..50 {
         sim.step();
     }
@@ -31,15 +36,39 @@ fn zero_order_hold_applies_the_latest_command_until_it_times_out() {
     assert_eq!(out.applied.applied.surge_n, 13_100.0);
     assert_eq!(out.applied.commanded.surge_n, 20_000.0);
     assert_eq!(out.applied.saturated_mask & 1, 1);
+    assert_eq!(out.applied.command_source, ControllerKind::Pid as u32);
     assert!(out.truth.surge_mps > 1.0);
-    // After the timeout the plant drops the stale command.
-    for _ in 0..((COMMAND_TIMEOUT_S / sim.dt_s) as usize + 5) {
+    assert!(!sim.in_mrc(), "1.0 s is not more than the timeout");
+    // Silence: the plant holds the command's heading, slows to the safe speed, then stops.
+    sim.step();
+    assert!(sim.in_mrc());
+    for _ in 0..(15.0 / sim.dt_s) as usize {
         sim.step();
     }
-    assert_eq!(sim.outputs().applied.applied.surge_n, 0.0);
+    let out = sim.outputs();
+    assert_eq!(out.applied.command_source, ControllerKind::Mrc as u32);
+    assert!(out.applied.applied.surge_n < 13_100.0);
+    assert!(
+        (out.truth.heading_rad - 0.2).abs() < 0.05,
+        "{:?}",
+        out.truth
+    );
+    assert!(out.truth.surge_mps <= 3.3, "{:?}", out.truth);
+    for _ in 0..(40.0 / sim.dt_s) as usize {
+        sim.step();
+    }
+    let out = sim.outputs();
+    assert!(out.truth.surge_mps.abs() < 0.3, "stopped: {:?}", out.truth);
+    // A valid command ends it; corrupt ones are refused.
+    assert!(sim.set_command(&command(1000.0, 0.0), sim.sim_time_ns()));
+    assert!(!sim.in_mrc());
     assert!(
         !sim.set_command(&command(f64::NAN, 0.0), 0),
         "non-finite commands are refused"
+    );
+    assert!(
+        !sim.set_command(&command(1e300, 0.0), 0),
+        "so are absurd ones"
     );
 }
 

@@ -3,15 +3,19 @@
 use crate::run_data::{
     EncounterSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack, TrackFix,
 };
-use fairway_runfiles::summary::ProcessHealth;
+use fairway_runfiles::summary::{HelmSummary, ProcessHealth};
 use fairway_scenario::Scenario;
 use fairway_types::{
-    ColregStatus, ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole,
-    SampleHeader, TargetShips, TrackList, TrueDisturbance, VesselStateSample,
+    AppliedForces, ColregStatus, ControlCommand, ControllerKind, DisturbanceEstimate, Heartbeat,
+    HelmDecision, HelmSource, NmpcStatus, ProcessRole, SampleHeader, TargetShips, TrackList,
+    TrueDisturbance, VesselStateSample, AGE_NEVER_NS,
 };
 use std::collections::BTreeMap;
 
 const NS: f64 = 1e-9;
+
+/// Longest gap between two helm decisions still counted as time in charge \[s\].
+pub const HELM_SILENCE_S: f64 = 1.0;
 
 /// Accumulates a run.
 #[derive(Debug, Default)]
@@ -28,6 +32,10 @@ pub struct Collector {
     pub track_lists: Vec<(u64, TrackList)>,
     /// Guidance's COLREG classifications with their simulated time \[ns\], in order.
     pub colreg_status: Vec<(u64, ColregStatus)>,
+    /// The helm's decisions with their simulated time \[ns\], in order.
+    pub helm: Vec<(u64, HelmDecision)>,
+    /// Plant steps applied under the plant's own minimum-risk condition, and the plant step \[s\].
+    pub plant_mrc_steps: (u64, f64),
 }
 
 impl Collector {
@@ -64,7 +72,56 @@ impl Collector {
             true_disturbance: BTreeMap::new(),
             track_lists: Vec::new(),
             colreg_status: Vec::new(),
+            helm: Vec::new(),
+            plant_mrc_steps: (0, scenario.plant_dt_s()),
         }
+    }
+
+    /// Heartbeat statistics so far, per process name.
+    pub fn health(&self) -> &BTreeMap<String, ProcessHealth> {
+        &self.health
+    }
+
+    /// A helm decision.
+    pub fn helm(&mut self, h: &SampleHeader, d: &HelmDecision) {
+        self.helm.push((h.sim_time_ns, *d));
+    }
+
+    /// The plant's applied forces (counts the steps under the plant's own MRC).
+    pub fn applied(&mut self, _h: &SampleHeader, a: &AppliedForces) {
+        if a.command_source == ControllerKind::Mrc as u32 {
+            self.plant_mrc_steps.0 += 1;
+        }
+    }
+
+    /// The `helm` block: each decision's source is in charge until the next decision, for at
+    /// most [`HELM_SILENCE_S`] (a silent helm is no longer in charge of anything); the decisions
+    /// before anything was ever forwarded count for no source, and neither does the first switch
+    /// away from them. `None` without decisions.
+    pub fn helm_summary(&self) -> Option<HelmSummary> {
+        let (_, last) = self.helm.last()?;
+        let mut s = HelmSummary {
+            decisions: self.helm.len() as u64,
+            plant_mrc_s: self.plant_mrc_steps.0 as f64 * self.plant_mrc_steps.1,
+            rejected_proposals: last.rejected_total,
+            stale_events: last.stale_total,
+            ..Default::default()
+        };
+        for pair in self.helm.windows(2) {
+            let ((t0, d0), (t1, d1)) = (pair[0], pair[1]);
+            if d0.since_valid_ns == AGE_NEVER_NS {
+                // Waiting for the first proposal at the start: nobody is in charge yet.
+                continue;
+            }
+            s.switches += u32::from(d0.source != d1.source);
+            let dt = (t1.saturating_sub(t0) as f64 * NS).min(HELM_SILENCE_S);
+            match HelmSource::from_u32(d0.source) {
+                Some(HelmSource::Nmpc) => s.nmpc_s += dt,
+                Some(HelmSource::Baseline) => s.baseline_s += dt,
+                Some(HelmSource::Mrc) | None => s.mrc_s += dt,
+            }
+        }
+        Some(s)
     }
 
     /// A true own-ship state.
@@ -112,6 +169,7 @@ impl Collector {
         e.samples_skipped = h.samples_skipped;
         e.errors = h.errors;
         e.cycles = h.cycles;
+        e.stale_samples = Some(u64::from(h.stale_samples));
     }
 
     /// A true disturbance (by its tick).

@@ -22,8 +22,8 @@
 use std::collections::BTreeMap;
 
 use fairway_runfiles::summary::{
-    ColregSummary, CrossTrackError, LogFile, NmpcSummary, ObserverSummary, ProcessHealth, Summary,
-    TargetSummary, Thresholds, TrackingSummary,
+    ColregSummary, CrossTrackError, HelmSummary, LogFile, NmpcSummary, ObserverSummary,
+    ProcessHealth, Summary, TargetSummary, Thresholds, TrackingSummary,
 };
 use fairway_scenario::EvaluationConfig;
 
@@ -55,6 +55,10 @@ pub struct Blocks {
     pub observer: Option<ObserverSummary>,
     /// [`crate::tracking_stats::tracking_summary`].
     pub tracking: Option<TrackingSummary>,
+    /// [`crate::collect::Collector::helm_summary`].
+    pub helm: Option<HelmSummary>,
+    /// Whether the run was degraded (see [`Summary::degraded`]).
+    pub degraded: Option<bool>,
 }
 
 impl Blocks {
@@ -67,6 +71,8 @@ impl Blocks {
             nmpc: None,
             observer: None,
             tracking: None,
+            helm: None,
+            degraded: None,
         }
     }
 }
@@ -149,6 +155,8 @@ pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
         observer: blocks.observer,
         colregs: colregs(run).0,
         tracking: blocks.tracking,
+        helm: blocks.helm,
+        degraded: blocks.degraded,
     }
 }
 

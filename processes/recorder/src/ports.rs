@@ -124,13 +124,15 @@ macro_rules! logged_services {
 // wall-clock measurement: the log holds the status with it zeroed, `timing.mcap` holds it.
 logged_services! {
     state: VesselStateSample = OWNSHIP_STATE;
-    applied: AppliedForces = OWNSHIP_APPLIED;
+    applied: AppliedForces = OWNSHIP_APPLIED => applied;
     truth: VesselStateSample = TRUTH_OWNSHIP => own_truth;
     disturbance: TrueDisturbance = TRUTH_DISTURBANCE => true_disturbance;
     targets: TargetShips = TRUTH_TARGETS => targets;
     guidance: GuidanceReference = GUIDANCE;
     command: ControlCommand = CONTROL_COMMAND => command;
     baseline: ControlCommand = CONTROL_BASELINE;
+    nmpc_proposal: ControlCommand = CONTROL_NMPC;
+    helm: HelmDecision = HELM_DECISION => helm;
     estimate: DisturbanceEstimate = DISTURBANCE => estimate;
     nmpc_status: NmpcStatus = NMPC_STATUS => nmpc_status, log with logged_nmpc_status;
     nmpc_plan: NmpcPlan = NMPC_PLAN;
@@ -335,6 +337,25 @@ fn write_outputs(
     let observer =
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
     let track_lists = collector.track_lists.clone();
+    let helm = collector.helm_summary();
+    let stale_inputs = collector
+        .health()
+        .values()
+        .any(|p| p.stale_samples.unwrap_or(0) > 0);
+    let degraded = helm.map(|h| {
+        let primary = if scenario.controller.kind == fairway_scenario::ControllerName::Pid {
+            h.baseline_s
+        } else {
+            h.nmpc_s
+        };
+        // Any time with anything but the configured controller in charge.
+        let others = h.nmpc_s + h.baseline_s + h.mrc_s - primary;
+        others > 0.0
+            || h.plant_mrc_s > 0.0
+            || h.rejected_proposals > 0
+            || h.stale_events > 0
+            || stale_inputs
+    });
     let (mut run, processes) = collector.finish(wall_time_s, completed);
     let tracking = crate::tracking_stats::tracking_summary(&track_lists, &run.targets);
     let hazards = match fairway_scenario::convert::chart_hazards(scenario) {
@@ -363,6 +384,8 @@ fn write_outputs(
         nmpc,
         observer,
         tracking,
+        helm,
+        degraded,
     };
     summarize(&run, &thresholds(&scenario.evaluation), blocks).write(&out_dir.join(SUMMARY))?;
     let mut first_error = None;

@@ -77,22 +77,26 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
     let mut processes = vec![spec(ProcessRole::Recorder, &[])];
     match scenario.controller.kind {
         ControllerName::Pid => {
-            // The paper's baseline: its own LOS, no potential fields, in charge.
-            processes.push(spec(ProcessRole::Baseline, &["--in-charge"]));
+            // The paper's baseline: its own LOS, no potential fields; the helm forwards it.
+            processes.push(spec(ProcessRole::Baseline, &[]));
+            processes.push(spec(ProcessRole::Helm, &["--no-nmpc"]));
         }
         kind @ (ControllerName::Nmpc | ControllerName::NmpcNoObserver) => {
             // The observer runs for both (its estimate is logged and scored); only `nmpc` uses it.
             // Tracking turns the plant's radar and AIS into the tracks (and the chart into the
-            // grounding points) guidance acts on.
+            // grounding points) guidance acts on. The NMPC and the baseline both propose; the
+            // helm alone commands.
             processes.push(spec(ProcessRole::Tracking, &[]));
             processes.push(spec(ProcessRole::Guidance, &[]));
             processes.push(spec(ProcessRole::Observer, &[]));
             processes.push(spec(ProcessRole::Baseline, &["--follow-guidance"]));
-            let mut nmpc = vec!["--in-charge"];
-            if kind == ControllerName::NmpcNoObserver {
-                nmpc.push("--no-observer");
-            }
-            processes.push(spec(ProcessRole::Nmpc, &nmpc));
+            let nmpc: &[&str] = if kind == ControllerName::NmpcNoObserver {
+                &["--no-observer"]
+            } else {
+                &[]
+            };
+            processes.push(spec(ProcessRole::Nmpc, nmpc));
+            processes.push(spec(ProcessRole::Helm, &[]));
         }
     }
     // Every consumer of plant ticks takes part in lockstep.
@@ -482,7 +486,7 @@ mod tests {
     }
 
     #[test]
-    fn pid_plan_runs_plant_baseline_and_recorder_in_lockstep() {
+    fn pid_plan_runs_plant_baseline_helm_and_recorder_in_lockstep() {
         let mut s = scenario();
         s.controller.kind = ControllerName::Pid;
         let plan = plan(&s, Path::new("/tmp/out"), "fwtest_");
@@ -491,13 +495,14 @@ mod tests {
             vec![
                 ProcessRole::Recorder,
                 ProcessRole::Baseline,
+                ProcessRole::Helm,
                 ProcessRole::Plant
             ]
         );
         let plant = args_of(&plan, ProcessRole::Plant);
         let i = plant.iter().position(|a| a == "--participants").unwrap();
-        assert_eq!(plant[i + 1], "recorder,baseline");
-        assert!(args_of(&plan, ProcessRole::Baseline).contains(&"--in-charge".to_string()));
+        assert_eq!(plant[i + 1], "recorder,baseline,helm");
+        assert!(args_of(&plan, ProcessRole::Helm).contains(&"--no-nmpc".to_string()));
         assert!(plan
             .processes
             .iter()
@@ -505,7 +510,7 @@ mod tests {
     }
 
     #[test]
-    fn nmpc_plans_put_the_nmpc_in_charge_with_the_baseline_as_fallback() {
+    fn nmpc_plans_run_both_proposers_and_the_helm() {
         for (kind, no_observer) in [
             (ControllerName::Nmpc, false),
             (ControllerName::NmpcNoObserver, true),
@@ -513,18 +518,17 @@ mod tests {
             let mut s = scenario();
             s.controller.kind = kind;
             let plan = plan(&s, Path::new("/tmp/out"), "fwtest_");
-            assert_eq!(plan.processes.len(), 7);
+            assert_eq!(plan.processes.len(), 8);
             assert!(args_of(&plan, ProcessRole::Tracking).contains(&"fwtest_".to_string()));
             let nmpc = args_of(&plan, ProcessRole::Nmpc);
-            assert!(nmpc.contains(&"--in-charge".to_string()));
             assert_eq!(nmpc.contains(&"--no-observer".to_string()), no_observer);
             let baseline = args_of(&plan, ProcessRole::Baseline);
-            assert!(!baseline.contains(&"--in-charge".to_string()));
             assert!(baseline.contains(&"--follow-guidance".to_string()));
+            assert!(!args_of(&plan, ProcessRole::Helm).contains(&"--no-nmpc".to_string()));
             let plant = args_of(&plan, ProcessRole::Plant);
             assert_eq!(
                 plant.last().unwrap(),
-                "recorder,tracking,guidance,observer,baseline,nmpc"
+                "recorder,tracking,guidance,observer,baseline,nmpc,helm"
             );
         }
     }

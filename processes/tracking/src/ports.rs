@@ -13,6 +13,7 @@ use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
+use fairway_types::validate::Validate;
 use fairway_types::{
     services, AisReports, GroundingPoints, ProcessRole, RadarScan, SampleHeader, TrackList,
     VesselStateSample,
@@ -54,10 +55,21 @@ impl TrackingPorts {
         node: &mut TrackingNode,
         health: &mut HealthReporter,
     ) -> Result<Option<SampleHeader>, BusError> {
+        // A sample that fails its plausibility check (a position of 1e300, a count beyond the
+        // capacity) is refused whole; single non-finite entries are skipped by the node.
         let mut skipped = 0;
-        self.radar
-            .drain(|h, scan| skipped += node.radar(h.sim_time_ns, scan))?;
-        self.ais.drain(|_, reports| skipped += node.ais(reports))?;
+        self.radar.drain(|h, scan| {
+            skipped += match scan.check() {
+                Ok(()) => node.radar(h.sim_time_ns, scan),
+                Err(_) => 1,
+            }
+        })?;
+        self.ais.drain(|_, reports| {
+            skipped += match reports.check() {
+                Ok(()) => node.ais(reports),
+                Err(_) => 1,
+            }
+        })?;
         health.counters().samples_skipped += skipped;
         let Some((h, s)) = self.state.latest()? else {
             return Ok(None);
@@ -65,7 +77,7 @@ impl TrackingPorts {
         if !node.due(h.sim_time_ns) {
             return Ok(Some(h));
         }
-        if !s.is_finite() {
+        if !s.is_valid() {
             health.counters().samples_skipped += 1;
             return Ok(Some(h));
         }

@@ -6,7 +6,8 @@
 use fairway_nmpc::controller::{Inputs, NmpcController, StepOutput};
 use fairway_nmpc::sim::Plant;
 use fairway_types::{
-    BodyForce, ControlCommand, DisturbanceEstimate, GuidanceReference, VesselStateSample,
+    BodyForce, ControlCommand, ControllerKind, DisturbanceEstimate, GuidanceReference,
+    VesselStateSample,
 };
 
 /// Plant tick [ns].
@@ -48,6 +49,8 @@ pub fn guidance(heading_rad: f64, surge_mps: f64, mu: f64) -> GuidanceReference 
 
 /// Runs `seconds` from `t0_s`; `reference(t_s)` gives the guidance; with
 /// `observer` the controller is offered the plant's true equivalent disturbance (healthy).
+/// `baseline` plays the helm's fallback: the plant applies it while the NMPC's own count of
+/// failures says the baseline is in charge.
 pub fn run(
     t0_s: f64,
     ctl: &mut NmpcController,
@@ -96,13 +99,13 @@ pub fn run_feedback(
                 state: Some(&state),
                 guidance: Some(&guidance),
                 disturbance: observer.then_some(&estimate),
-                baseline: baseline.as_ref(),
             };
             if let Some(out) = ctl.step(t_ns, &inputs) {
                 command = out.command.or(command);
                 trace.outputs.push(out);
             }
-        } else if let Some(b) = baseline.as_ref().and_then(|b| ctl.baseline_command(b)) {
+        }
+        if let Some(b) = baseline.filter(|_| ctl.in_charge() == ControllerKind::Pid) {
             command = Some(b);
         }
         let c = command.unwrap_or_default();
