@@ -407,20 +407,35 @@ pub struct ClockTick {
     pub flags: u32,
 }
 
-/// Flag of [`TickDone::flags`]: "my subscriptions exist, start when you like" (sent before tick 0).
+/// Flag of [`TickDone::flags`]: "my subscriptions exist, start when you like" (sent before tick 0,
+/// and again by a participant that (re)joins a running barrier).
 pub const DONE_FLAG_READY: u32 = 1;
+/// Flag of [`TickDone::flags`], sent by the supervisor: `role` has left the barrier (killed or
+/// stopped); the plant no longer waits for it.
+pub const DONE_FLAG_LEAVE: u32 = 2;
+/// Flag of [`TickDone::flags`], sent by the supervisor during a hold: `role` is (re)joining; the
+/// plant ends the hold only once `role` has announced itself ready or acknowledged the held tick.
+pub const DONE_FLAG_JOIN: u32 = 4;
+/// Flag of [`TickDone::flags`], sent by the supervisor at any time: hold at `hold_tick` (or at the
+/// end of the current tick if that has passed), unless an earlier hold is already due.
+pub const DONE_FLAG_HOLD: u32 = 8;
 
 /// Lockstep acknowledgement (`fairway/clock/done`): a participant has finished with `tick`.
+///
+/// The supervisor also sends these: its own acknowledgement of a held tick (see
+/// `fairway/clock/hold`) with the next tick to hold at, and LEAVE / JOIN notices about others.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend, Serialize, Deserialize)]
-#[type_name("fairway::TickDone/v1")]
+#[type_name("fairway::TickDone/v2")]
 pub struct TickDone {
     /// The acknowledged tick.
     pub tick: u64,
-    /// [`ProcessRole`] of the participant, as `u32`.
+    /// [`ProcessRole`] of the participant (the one a LEAVE / JOIN notice is about), as `u32`.
     pub role: u32,
     /// Bit set of `DONE_FLAG_*`.
     pub flags: u32,
+    /// Supervisor only: the next tick the plant holds at for it (0 = no further hold).
+    pub hold_tick: u64,
 }
 
 /// Process state reported in a [`Heartbeat`].
@@ -911,7 +926,7 @@ const _: () = assert!(core::mem::size_of::<TargetShips>() == 8 + 56 * MAX_TARGET
 const _: () = assert!(core::mem::size_of::<GuidanceReference>() == 64);
 const _: () = assert!(core::mem::size_of::<ControlCommand>() == 48);
 const _: () = assert!(core::mem::size_of::<ClockTick>() == 40);
-const _: () = assert!(core::mem::size_of::<TickDone>() == 16);
+const _: () = assert!(core::mem::size_of::<TickDone>() == 24);
 const _: () = assert!(core::mem::size_of::<Heartbeat>() == 56);
 const _: () = assert!(core::mem::size_of::<DisturbanceEstimate>() == 32);
 const _: () = assert!(core::mem::size_of::<PlanPoint>() == 64);

@@ -45,6 +45,14 @@ pub const CLOCK_DONE: ServiceSpec = ServiceSpec {
     max_buffer: 256,
     history: 0,
 };
+/// Lockstep holds; plant -> supervisor: the tick the plant has finished and holds at until the
+/// supervisor acknowledges it (faults and restarts happen between ticks, so they are reproducible).
+pub const CLOCK_HOLD: ServiceSpec = ServiceSpec {
+    name: "fairway/clock/hold",
+    max_publishers: 1,
+    max_buffer: 16,
+    history: 0,
+};
 /// Measured own-ship state; plant or bridge -> consumers.
 pub const OWNSHIP_STATE: ServiceSpec = single("fairway/ownship/state");
 /// Applied actuator forces; plant or bridge -> observer, recorder.
@@ -86,9 +94,10 @@ pub const HEALTH: ServiceSpec = ServiceSpec {
 };
 
 /// Every service, in the canonical order the recorder writes them.
-pub const ALL: [ServiceSpec; 19] = [
+pub const ALL: [ServiceSpec; 20] = [
     CLOCK,
     CLOCK_DONE,
+    CLOCK_HOLD,
     OWNSHIP_STATE,
     OWNSHIP_APPLIED,
     TRUTH_OWNSHIP,

@@ -141,6 +141,33 @@ impl RunLog {
         }))
     }
 
+    /// Whether the file was closed properly: it ends with a readable summary section. A log
+    /// whose recorder was killed is not, and is read with [`RunLog::recovered_messages`].
+    pub fn is_complete(&self) -> bool {
+        matches!(mcap::Summary::read(&self.bytes), Ok(Some(_)))
+    }
+
+    /// The messages up to the first damaged or missing record: all of them in a complete file,
+    /// those of every chunk the recorder flushed before it died otherwise. The flag says
+    /// whether the file ended early.
+    ///
+    /// # Errors
+    /// [`RunFileError::Format`] when the file does not even start as MCAP.
+    pub fn recovered_messages(&self) -> Result<(Vec<LogMessage<'_>>, bool), RunFileError> {
+        // The stream reader only notices garbage at its first record: check the magic first.
+        if !self.bytes.starts_with(b"\x89MCAP0\r\n") {
+            return Err(self.format_error("not MCAP: no MCAP magic".into()));
+        }
+        let mut out = Vec::new();
+        for m in self.messages()? {
+            match m {
+                Ok(m) => out.push(m),
+                Err(_) => return Ok((out, true)),
+            }
+        }
+        Ok((out, !self.is_complete()))
+    }
+
     /// The channels' topics in channel order, with or without messages.
     ///
     /// # Errors
@@ -202,6 +229,8 @@ mod tests {
         let e = log.topic_counts().unwrap_err();
         assert!(e.to_string().starts_with("x/run.mcap: "), "{e}");
         assert!(log.topics().is_err());
+        assert!(!log.is_complete());
+        assert!(log.recovered_messages().is_err(), "not MCAP at all");
         let e = RunLog::open(Path::new("/nonexistent/run.mcap")).unwrap_err();
         assert!(e
             .to_string()

@@ -73,6 +73,40 @@ pub struct Summary {
     /// The tracker's tracks against the true targets; absent without track lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingSummary>,
+    /// Faults (injected or not) and what the supervisor did about them, in order; absent from a
+    /// run without any. Written by the supervisor after the recorder has finished.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faults: Option<Vec<FaultRecord>>,
+    /// Some process was not restarted (given up after too many crashes, or a role that is not
+    /// restarted): the run went on without it. Absent when `faults` is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degraded: Option<bool>,
+}
+
+/// One fault of `summary.json`'s `faults`. Times are simulated milliseconds after `t_s`;
+/// `null` when the step did not happen.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultRecord {
+    /// Simulated time of the fault \[s\].
+    pub t_s: f64,
+    /// Process name.
+    pub process: String,
+    /// `kill`, `stop`, `crash_loop`, `stall_solve`, or `crash` / `exit` for one not injected.
+    pub kind: String,
+    /// The supervisor saw the process dead or hung.
+    pub detected_after_ms: Option<f64>,
+    /// Another source took over the command (from the helm's decisions; `null` without them).
+    pub fallback_after_ms: Option<f64>,
+    /// The (last) new instance was started.
+    pub restarted_after_ms: Option<f64>,
+    /// The process was back at work: its first tick after rejoining (lockstep), its first
+    /// heartbeat with a cycle (realtime), or the end of a stop.
+    pub recovered_after_ms: Option<f64>,
+    /// Restarts this fault caused.
+    pub restarts: u32,
+    /// The supervisor gave up on the process (3 crashes within the window, or no restart
+    /// policy): the run went on without it.
+    pub gave_up: bool,
 }
 
 impl Summary {
@@ -162,6 +196,8 @@ impl Summary {
             observer: None,
             colregs: Vec::new(),
             tracking: None,
+            faults: None,
+            degraded: None,
         }
     }
 

@@ -12,6 +12,7 @@
 
 pub mod check;
 pub mod convert;
+pub mod faults;
 pub mod nmpc;
 pub mod observer;
 pub mod sensors;
@@ -163,6 +164,12 @@ pub struct Scenario {
     /// Tracking process (`[tracking]`).
     #[serde(default)]
     pub tracking: sensors::TrackingConfig,
+    /// Faults the supervisor injects (`[[faults]]`), in any order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<faults::FaultConfig>,
+    /// Restart policy (`[supervision]`).
+    #[serde(default)]
+    pub supervision: faults::SupervisionConfig,
 }
 
 /// Clock mode.
@@ -1082,6 +1089,8 @@ pub struct Overrides {
     pub clock: Option<ClockMode>,
     /// `--time-scale`.
     pub time_scale: Option<f64>,
+    /// `--fault`, added to the file's `[[faults]]`.
+    pub faults: Vec<faults::FaultConfig>,
 }
 
 impl Scenario {
@@ -1142,6 +1151,7 @@ impl Scenario {
         if let Some(s) = o.time_scale {
             self.clock.time_scale = s;
         }
+        self.faults.extend(o.faults.iter().cloned());
     }
 
     /// Serialises the scenario (the supervisor writes the resolved one into the run folder).
@@ -1185,6 +1195,11 @@ impl Scenario {
             ("radar", self.radar.validate(plant_rate_hz)),
             ("ais", self.ais.validate()),
             ("tracking", self.tracking.validate(plant_rate_hz)),
+            (
+                "faults",
+                faults::FaultConfig::validate_list(&self.faults, self.duration_s),
+            ),
+            ("supervision", self.supervision.validate()),
         ])
         .map_err(|e| ScenarioError::Invalid {
             file: file.to_path_buf(),

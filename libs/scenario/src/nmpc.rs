@@ -89,8 +89,9 @@ pub struct NmpcConfig {
     /// Interior-point step as a fraction of the step to the boundary (default 0.999, one
     /// iteration fewer than clarabel's 0.99).
     pub max_step_fraction: f64,
-    /// Wall-time limit per QP \[s\] (default 0.25, half the period; 0 = none). Only a failing
-    /// solve ever reaches it, so lockstep runs stay deterministic in the nominal case.
+    /// Wall-time limit per QP \[s\] (default 0.25, half the period; 0 = none). Realtime only:
+    /// in lockstep the NMPC ignores it (iterations alone bound a solve), so a lockstep outcome
+    /// never depends on the host's load.
     pub time_limit_s: f64,
     /// SQP: iteration limit (default 20).
     pub sqp_max_iter: u32,

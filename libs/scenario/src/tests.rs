@@ -122,6 +122,7 @@ fn resolved_scenario_round_trips_through_toml() {
         controller: Some(ControllerName::Pid),
         clock: Some(ClockMode::Realtime),
         time_scale: Some(10.0),
+        faults: vec![faults::FaultConfig::parse_spec("guidance:stop:1:2").unwrap()],
     });
     let back = parse(&s.to_toml()).unwrap();
     assert_eq!(back, s);

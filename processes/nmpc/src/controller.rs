@@ -93,7 +93,13 @@ impl NmpcController {
     /// [`NmpcNewError`].
     pub fn from_scenario(scenario: &Scenario, use_observer: bool) -> Result<Self, NmpcNewError> {
         let model = VesselParams::telemetron().with_model_error(scenario.controller.model_scale);
-        Self::new(&scenario.nmpc, model, use_observer)
+        let mut cfg = scenario.nmpc.clone();
+        if scenario.clock.mode == fairway_scenario::ClockMode::Lockstep {
+            // No wall-clock limit decides a lockstep outcome: iterations only, so a busy host
+            // changes how long a run takes, never what it does.
+            cfg.time_limit_s = 0.0;
+        }
+        Self::new(&cfg, model, use_observer)
     }
 
     /// The solver (for inspection and tests).

@@ -228,3 +228,4 @@ pub mod qp;
 pub mod rk4;
 pub mod sim;
 pub mod solver;
+pub mod stall;

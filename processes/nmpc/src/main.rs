@@ -38,7 +38,8 @@ fn main() {
         if args.no_observer { "off" } else { "on" }
     );
     let stop = fairway_transport::shutdown::stop_flag();
-    let ports = NmpcPorts::open(&args.process.prefix, args.process.in_charge)
+    let stalls = fairway_nmpc::stall::SolveStall::from_scenario(&scenario);
+    let ports = NmpcPorts::open_with_stalls(&args.process.prefix, args.process.in_charge, stalls)
         .unwrap_or_else(|e| fail(EXIT_FAILURE, e.to_string()));
     if let Err(e) = run(&scenario, ctl, ports, &stop) {
         fail(EXIT_FAILURE, e.to_string());

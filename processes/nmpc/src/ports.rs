@@ -6,7 +6,8 @@
 //! status. While the baseline is in charge it also forwards each new baseline command as it
 //! arrives (at the baseline's rate, not only at its own).
 
-use crate::controller::{Inputs, NmpcController};
+use crate::controller::{Inputs, NmpcController, StepOutput};
+use crate::stall::{SolveStall, Stall};
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
@@ -31,7 +32,11 @@ pub struct NmpcPorts {
     plan: Pub<NmpcPlan>,
     status: Pub<NmpcStatus>,
     last_forwarded: Option<(u64, u64)>,
+    stall: SolveStall<Held>,
 }
+
+/// A solve's result held back by a `stall_solve` fault: its stamp, output and baseline id.
+pub type Held = (Stamp, StepOutput, Option<(u64, u64)>);
 
 impl NmpcPorts {
     /// `in_charge`: publish commands on the service the plant applies; otherwise run in shadow
@@ -40,6 +45,18 @@ impl NmpcPorts {
     /// # Errors
     /// [`BusError`].
     pub fn open(prefix: &str, in_charge: bool) -> Result<Self, BusError> {
+        Self::open_with_stalls(prefix, in_charge, SolveStall::none())
+    }
+
+    /// As [`NmpcPorts::open`], with the `stall_solve` faults of the scenario.
+    ///
+    /// # Errors
+    /// [`BusError`].
+    pub fn open_with_stalls(
+        prefix: &str,
+        in_charge: bool,
+        stall: SolveStall<Held>,
+    ) -> Result<Self, BusError> {
         let bus = Bus::new(ProcessRole::Nmpc, prefix)?;
         Ok(Self {
             state: bus.subscriber(services::OWNSHIP_STATE, 1)?,
@@ -54,8 +71,21 @@ impl NmpcPorts {
             plan: bus.publisher(services::NMPC_PLAN)?,
             status: bus.publisher(services::NMPC_STATUS)?,
             last_forwarded: None,
+            stall,
             bus,
         })
+    }
+
+    fn publish(&mut self, (stamp, out, baseline_id): Held) -> Result<(), BusError> {
+        if let (Some(c), Some(pubc)) = (out.command, self.command.as_mut()) {
+            pubc.send(stamp, &c)?;
+            if c.source == ControllerKind::Pid as u32 {
+                self.last_forwarded = baseline_id;
+            }
+        }
+        self.plan.send(stamp, &out.plan)?;
+        self.status.send(stamp, &out.status)?;
+        Ok(())
     }
 
     /// One wake-up: a sample if due, else forwarding the baseline if it is in charge.
@@ -74,6 +104,11 @@ impl NmpcPorts {
         let baseline = self.baseline.latest_peer(tick)?;
         let stamp = Stamp::derived_from(&h);
         let baseline_id = baseline.map(|(bh, _)| (bh.epoch, bh.seq));
+        match self.stall.cycle(h.sim_time_ns) {
+            Stall::Busy => return Ok(Some(h.sim_time_ns)),
+            Stall::Release(held) => self.publish(held)?,
+            Stall::Go => {}
+        }
         if ctl.due(h.sim_time_ns) {
             let inputs = Inputs {
                 state: Some(&state),
@@ -99,14 +134,11 @@ impl NmpcPorts {
                 } else {
                     HealthState::Running
                 });
-                if let (Some(c), Some(pubc)) = (out.command, self.command.as_mut()) {
-                    pubc.send(stamp, &c)?;
-                    if c.source == ControllerKind::Pid as u32 {
-                        self.last_forwarded = baseline_id;
-                    }
+                if self.stall.stalls(h.sim_time_ns) {
+                    self.stall.hold((stamp, out, baseline_id));
+                } else {
+                    self.publish((stamp, out, baseline_id))?;
                 }
-                self.plan.send(stamp, &out.plan)?;
-                self.status.send(stamp, &out.status)?;
             }
         } else if let (Some((_, b)), Some(pubc)) = (baseline, self.command.as_mut()) {
             if baseline_id != self.last_forwarded {

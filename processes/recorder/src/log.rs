@@ -218,6 +218,18 @@ impl McapLog {
         Ok(())
     }
 
+    /// Ends the current chunk and writes it to the file: a recorder killed later leaves a log
+    /// readable up to here ([`fairway_runfiles::log::RunLog::recovered_messages`]).
+    ///
+    /// # Errors
+    /// [`LogWriteError::Io`].
+    pub fn flush(&mut self) -> Result<(), LogWriteError> {
+        self.writer.flush().map_err(|e| LogWriteError::Io {
+            path: self.path.clone(),
+            detail: e.to_string(),
+        })
+    }
+
     /// Messages written so far.
     pub fn written(&self) -> u64 {
         self.written

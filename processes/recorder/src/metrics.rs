@@ -149,6 +149,9 @@ pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
         observer: blocks.observer,
         colregs: colregs(run).0,
         tracking: blocks.tracking,
+        // The supervisor adds these once the run is over (it knows what it did).
+        faults: None,
+        degraded: None,
     }
 }
 

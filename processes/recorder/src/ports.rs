@@ -184,6 +184,10 @@ fn write_all(log: &mut McapLog, msgs: Vec<PendingMessage>) -> Result<(), LogWrit
     msgs.iter().try_for_each(|m| log.write(m))
 }
 
+/// `run.mcap` is flushed (its chunk closed and written) every this many simulated ns: a killed
+/// recorder loses at most the last 5 s.
+pub const FLUSH_EVERY_NS: u64 = 5_000_000_000;
+
 /// Records the run until its final tick (or a stop request), then writes `run.mcap`,
 /// `timing.mcap`, `summary.json`, `trajectory.png` and `states.png` into `out_dir`.
 ///
@@ -214,6 +218,7 @@ pub fn run(
     let mut started: Option<Instant> = None;
     let mut completed = false;
     let mut last_sim_ns = 0;
+    let mut next_flush_ns = FLUSH_EVERY_NS;
     while !stop.load(Ordering::Relaxed) {
         let cycle = Instant::now();
         let mut ticks = Vec::new();
@@ -275,6 +280,12 @@ pub fn run(
             }
         } else {
             write_all(&mut log, orderer.release_all())?;
+        }
+        // On simulated time, so chunk boundaries (and the bytes) are the same in every
+        // lockstep run.
+        if last_sim_ns >= next_flush_ns {
+            log.flush()?;
+            next_flush_ns = (last_sim_ns / FLUSH_EVERY_NS + 1) * FLUSH_EVERY_NS;
         }
         health.cycle(last_sim_ns, cycle.elapsed());
         if final_tick {

@@ -14,16 +14,19 @@
 
 pub mod monitor;
 pub mod progress;
+pub mod run;
+pub mod supervision;
 
+use fairway_runfiles::summary::{FaultRecord, Summary};
 use fairway_scenario::{ControllerName, Overrides, Scenario, ScenarioError};
 use fairway_transport::cli::EXIT_FAILURE;
+use fairway_transport::lockstep::LockstepHolder;
 use fairway_transport::Bus;
 use fairway_types::ProcessRole;
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
 
 /// One process to start.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -95,10 +98,12 @@ pub fn plan(scenario: &Scenario, out_dir: &Path, prefix: &str) -> RunPlan {
             processes.push(spec(ProcessRole::Nmpc, &nmpc));
         }
     }
-    // Every consumer of plant ticks takes part in lockstep.
+    // Every consumer of plant ticks takes part in lockstep; the supervisor holds the clock for
+    // faults and restarts.
     let participants = processes
         .iter()
         .map(|p| p.role.name())
+        .chain([ProcessRole::Supervisor.name()])
         .collect::<Vec<_>>()
         .join(",");
     processes.push(spec(ProcessRole::Plant, &["--participants", &participants]));
@@ -145,6 +150,10 @@ pub struct RunRecord {
     pub wall_time_s: f64,
     /// Shared-memory files of the prefix that could not be removed (0 after a clean run).
     pub shared_memory_left: usize,
+    /// Faults and restarts (also in `summary.json`).
+    pub faults: Vec<FaultRecord>,
+    /// A process was given up and the run went on without it.
+    pub degraded: bool,
 }
 
 impl RunRecord {
@@ -162,6 +171,8 @@ impl RunRecord {
             "outcome": outcome,
             "wall_time_s": self.wall_time_s,
             "shared_memory_left": self.shared_memory_left,
+            "faults": serde_json::to_value(&self.faults).unwrap_or_default(),
+            "degraded": self.degraded,
         });
         serde_json::to_string_pretty(&record).unwrap_or_default() + "\n"
     }
@@ -196,43 +207,6 @@ impl RunRecord {
     }
 }
 
-/// Runs a prepared `plan` of a scenario of `duration_s` with the binaries of `bin_dir`: starts
-/// the processes, shows progress (unless `progress` is false) and watches heartbeats until the
-/// run ends, removes what it left in shared memory and writes `run.json` (a failure to write it
-/// is logged).
-pub fn supervise(
-    plan: &RunPlan,
-    duration_s: f64,
-    bin_dir: &Path,
-    progress: bool,
-    stop: &AtomicBool,
-) -> RunRecord {
-    let started = Instant::now();
-    let outcome = {
-        // The supervisor's own node lives only while the run does, so clean-up can check that
-        // nothing of the prefix is left.
-        let bus = Bus::new(ProcessRole::Supervisor, &plan.prefix);
-        let mut monitor = monitor::Monitor::new(&bus, duration_s, progress);
-        let result = execute(plan, bin_dir, stop, || monitor.wait());
-        monitor.finish();
-        result
-    };
-    let left = clean_shared_memory(&plan.prefix);
-    if !left.is_empty() {
-        tracing::error!("could not remove {left:?}");
-    }
-    let record = RunRecord {
-        prefix: plan.prefix.clone(),
-        outcome,
-        wall_time_s: started.elapsed().as_secs_f64(),
-        shared_memory_left: left.len(),
-    };
-    if let Err(e) = std::fs::write(plan.out_dir.join("run.json"), record.to_json()) {
-        tracing::warn!("cannot write run.json: {e}");
-    }
-    record
-}
-
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum RunOutcome {
@@ -250,6 +224,14 @@ pub enum SupervisorError {
     /// A binary is missing (build first).
     #[error("{0} not found: build with `cargo build --release` first")]
     MissingBinary(PathBuf),
+    /// Another live run holds the output folder.
+    #[error("{path} is in use by another run (supervisor pid {pid}): choose another --out or wait for it to end")]
+    Busy {
+        /// The folder.
+        path: PathBuf,
+        /// The pid written in its lock file (`?` when unreadable).
+        pid: String,
+    },
     /// Output folder problems.
     #[error("cannot prepare {path}: {source}")]
     Io {
@@ -260,21 +242,64 @@ pub enum SupervisorError {
     },
 }
 
-struct Running {
-    role: ProcessRole,
-    child: Child,
-    status: Option<ExitStatus>,
+/// The output folder's lock: held (an `flock` on `DIR/.lock`) for as long as the run lives, so a
+/// second run with the same `--out` is refused instead of mixing its files in. The kernel drops
+/// it when the supervisor dies, however it dies.
+#[derive(Debug)]
+pub struct OutDirLock {
+    _file: File,
 }
 
-/// Writes the resolved scenario and the log folder.
+/// Takes `dir`'s lock.
 ///
 /// # Errors
-/// [`SupervisorError::Io`].
-pub fn prepare_out_dir(plan: &RunPlan, scenario: &Scenario) -> Result<(), SupervisorError> {
+/// [`SupervisorError::Busy`] when a live run holds it, [`SupervisorError::Io`].
+pub fn lock_out_dir(dir: &Path) -> Result<OutDirLock, SupervisorError> {
+    use std::io::{Read, Seek, Write};
+    use std::os::fd::AsRawFd;
+    let path = dir.join(".lock");
+    let io = |source| SupervisorError::Io {
+        path: path.clone(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(io)?;
+    // SAFETY: flock on a descriptor we own; it is released when the file is closed.
+    if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+        let mut pid = String::new();
+        let _ = file.read_to_string(&mut pid);
+        let pid = if pid.trim().is_empty() {
+            "?".into()
+        } else {
+            pid.trim().to_string()
+        };
+        return Err(SupervisorError::Busy {
+            path: dir.to_path_buf(),
+            pid,
+        });
+    }
+    file.set_len(0).map_err(io)?;
+    file.rewind().map_err(io)?;
+    writeln!(file, "{}", std::process::id()).map_err(io)?;
+    Ok(OutDirLock { _file: file })
+}
+
+/// Locks the output folder, then writes the resolved scenario and the log folder.
+///
+/// # Errors
+/// [`SupervisorError::Busy`], [`SupervisorError::Io`].
+pub fn prepare_out_dir(plan: &RunPlan, scenario: &Scenario) -> Result<OutDirLock, SupervisorError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| SupervisorError::Io { path, source }
     };
+    let lock = lock_out_dir(&plan.out_dir)?;
     let logs = plan.out_dir.join("logs");
     std::fs::create_dir_all(&logs).map_err(io(&logs))?;
     // Outputs of an earlier run in the same folder must not pass for this run's.
@@ -282,158 +307,80 @@ pub fn prepare_out_dir(plan: &RunPlan, scenario: &Scenario) -> Result<(), Superv
         let _ = std::fs::remove_file(plan.out_dir.join(stale));
     }
     std::fs::write(&plan.scenario_file, scenario.to_toml()).map_err(io(&plan.scenario_file))?;
-    Ok(())
+    Ok(lock)
 }
 
-/// Starts the plan's processes from `bin_dir` and supervises them until the run ends.
-/// `on_wait` is called about every 100 ms while the run is going (progress display).
-///
-/// # Errors
-/// [`SupervisorError::MissingBinary`] before anything starts.
-pub fn execute(
+/// Runs a prepared `plan` of `scenario` with the binaries of `bin_dir`: starts the processes,
+/// shows progress (unless `progress` is false), carries out faults and restarts until the run
+/// ends, removes what it left in shared memory, adds the faults to `summary.json` and writes
+/// `run.json` (a failure to write either is logged).
+pub fn supervise(
     plan: &RunPlan,
+    scenario: &Scenario,
     bin_dir: &Path,
+    progress: bool,
     stop: &AtomicBool,
-    mut on_wait: impl FnMut(),
-) -> Result<RunOutcome, SupervisorError> {
-    for p in &plan.processes {
-        let bin = bin_dir.join(format!("fairway-{}", p.role.name()));
-        if !bin.exists() {
-            return Err(SupervisorError::MissingBinary(bin));
-        }
-    }
-    let mut running: Vec<Running> = Vec::new();
-    for p in &plan.processes {
-        let bin = bin_dir.join(format!("fairway-{}", p.role.name()));
-        let log_path = plan
-            .out_dir
-            .join("logs")
-            .join(format!("{}.log", p.role.name()));
-        let log = File::create(&log_path).map_err(|source| SupervisorError::Io {
-            path: log_path.clone(),
-            source,
-        })?;
-        let log_err = log.try_clone().map_err(|source| SupervisorError::Io {
-            path: log_path.clone(),
-            source,
-        })?;
-        let spawned = Command::new(&bin)
-            .args(&p.args)
-            .stdin(Stdio::null())
-            .stdout(log)
-            .stderr(log_err)
-            .spawn();
-        match spawned {
-            Ok(child) => {
-                tracing::debug!("started {} (pid {})", p.role.name(), child.id());
-                running.push(Running {
-                    role: p.role,
-                    child,
-                    status: None,
-                });
-            }
-            Err(e) => {
-                stop_all(&mut running, Duration::from_secs(5));
-                return Ok(RunOutcome::Failed(format!(
-                    "cannot start {}: {e}",
-                    bin.display()
-                )));
-            }
-        }
-    }
-    Ok(watch_until_done(&mut running, stop, &mut on_wait))
-}
-
-fn watch_until_done(
-    running: &mut [Running],
-    stop: &AtomicBool,
-    on_wait: &mut impl FnMut(),
-) -> RunOutcome {
-    // After the plant ends the scenario the others get this long to write their outputs.
-    const FINISH_GRACE: Duration = Duration::from_secs(120);
-    let mut plant_done_at: Option<Instant> = None;
-    loop {
-        for r in running.iter_mut().filter(|r| r.status.is_none()) {
-            if let Ok(Some(status)) = r.child.try_wait() {
-                r.status = Some(status);
-                // A clean exit is how every process ends after the final tick; the plant's
-                // marks the end of the scenario. Any other exit fails the run.
-                if status.success() {
-                    if r.role == ProcessRole::Plant {
-                        plant_done_at = Some(Instant::now());
-                    }
-                } else {
-                    let what = describe(r.role, status);
-                    stop_all(running, Duration::from_secs(10));
-                    return RunOutcome::Failed(what);
+) -> RunRecord {
+    let started = Instant::now();
+    let ran = {
+        // The supervisor's own node lives only while the run does, so clean-up can check that
+        // nothing of the prefix is left.
+        let bus = Bus::new(ProcessRole::Supervisor, &plan.prefix);
+        let mut monitor = monitor::Monitor::new(&bus, scenario.duration_s, progress);
+        let holder = bus
+            .as_ref()
+            .ok()
+            .and_then(|b| match LockstepHolder::new(b) {
+                Ok(h) => Some(h),
+                Err(e) => {
+                    tracing::error!("cannot hold the lockstep clock (no faults, no restarts): {e}");
+                    None
                 }
-            }
-        }
-        if running.iter().all(|r| r.status.is_some()) {
-            return RunOutcome::Completed;
-        }
-        if stop.load(Ordering::Relaxed) {
-            stop_all(running, Duration::from_secs(15));
-            return RunOutcome::Interrupted;
-        }
-        if let Some(t) = plant_done_at {
-            if t.elapsed() > FINISH_GRACE {
-                let late: Vec<_> = running
-                    .iter()
-                    .filter(|r| r.status.is_none())
-                    .map(|r| r.role.name())
-                    .collect();
-                stop_all(running, Duration::from_secs(5));
-                return RunOutcome::Failed(format!(
-                    "{late:?} did not finish after the scenario ended"
-                ));
-            }
-        }
-        on_wait();
+            });
+        let result = run::execute(plan, scenario, bin_dir, stop, &mut monitor, holder);
+        monitor.finish();
+        result
+    };
+    let left = clean_shared_memory(&plan.prefix);
+    if !left.is_empty() {
+        tracing::error!("could not remove {left:?}");
     }
+    let (outcome, faults, degraded) = match ran {
+        Ok(r) => (Ok(r.outcome), r.faults, r.degraded),
+        Err(e) => (Err(e), Vec::new(), false),
+    };
+    if !faults.is_empty() {
+        add_faults_to_summary(&plan.out_dir.join("summary.json"), &faults, degraded);
+    }
+    let record = RunRecord {
+        prefix: plan.prefix.clone(),
+        outcome,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        shared_memory_left: left.len(),
+        faults,
+        degraded,
+    };
+    if let Err(e) = std::fs::write(plan.out_dir.join("run.json"), record.to_json()) {
+        tracing::warn!("cannot write run.json: {e}");
+    }
+    record
 }
 
-fn describe(role: ProcessRole, status: ExitStatus) -> String {
-    use std::os::unix::process::ExitStatusExt;
-    match (status.code(), status.signal()) {
-        (Some(0), _) => format!("{} exited before the scenario ended", role.name()),
-        (Some(c), _) => format!(
-            "{} exited with status {c} (see logs/{}.log)",
-            role.name(),
-            role.name()
-        ),
-        (None, Some(s)) => format!("{} was killed by signal {s}", role.name()),
-        _ => format!("{} ended abnormally", role.name()),
-    }
-}
-
-/// SIGTERM to every live child, then SIGKILL to whoever is still there after `grace`.
-fn stop_all(running: &mut [Running], grace: Duration) {
-    for r in running.iter_mut().filter(|r| r.status.is_none()) {
-        // SAFETY: kill() on a child pid we own; the worst case is ESRCH for one already gone.
-        unsafe { libc::kill(r.child.id() as libc::pid_t, libc::SIGTERM) };
-    }
-    let start = Instant::now();
-    while start.elapsed() < grace {
-        let mut live = false;
-        for r in running.iter_mut().filter(|r| r.status.is_none()) {
-            match r.child.try_wait() {
-                Ok(Some(s)) => r.status = Some(s),
-                _ => live = true,
+/// Adds `faults` and `degraded` to the recorder's `summary.json` (the recorder cannot know what
+/// the supervisor did). A missing summary (the recorder died) is logged: the faults are still
+/// in `run.json` and the log.
+// Hook for the helm: `fallback_after_ms` stays `None` here; it comes from the helm's decision
+// topic in the log once that exists.
+fn add_faults_to_summary(path: &Path, faults: &[FaultRecord], degraded: bool) {
+    match Summary::read(path) {
+        Ok(mut s) => {
+            s.faults = Some(faults.to_vec());
+            s.degraded = Some(degraded);
+            if let Err(e) = s.write(path) {
+                tracing::error!("cannot add the faults to the summary: {e}");
             }
         }
-        if !live {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    for r in running.iter_mut().filter(|r| r.status.is_none()) {
-        tracing::warn!(
-            "{} did not stop within {grace:?}: killing it",
-            r.role.name()
-        );
-        let _ = r.child.kill();
-        r.status = r.child.wait().ok();
+        Err(e) => tracing::error!("no summary to add the faults to: {e}"),
     }
 }
 
@@ -496,7 +443,7 @@ mod tests {
         );
         let plant = args_of(&plan, ProcessRole::Plant);
         let i = plant.iter().position(|a| a == "--participants").unwrap();
-        assert_eq!(plant[i + 1], "recorder,baseline");
+        assert_eq!(plant[i + 1], "recorder,baseline,supervisor");
         assert!(args_of(&plan, ProcessRole::Baseline).contains(&"--in-charge".to_string()));
         assert!(plan
             .processes
@@ -524,7 +471,7 @@ mod tests {
             let plant = args_of(&plan, ProcessRole::Plant);
             assert_eq!(
                 plant.last().unwrap(),
-                "recorder,tracking,guidance,observer,baseline,nmpc"
+                "recorder,tracking,guidance,observer,baseline,nmpc,supervisor"
             );
         }
     }
@@ -536,6 +483,8 @@ mod tests {
             outcome,
             wall_time_s: 1.5,
             shared_memory_left: 0,
+            faults: Vec::new(),
+            degraded: false,
         };
         let out = Path::new("/tmp/out");
         let done = record(Ok(RunOutcome::Completed));
@@ -574,68 +523,9 @@ mod tests {
     #[test]
     fn prefixes_are_unique_and_valid() {
         let a = fresh_prefix();
-        std::thread::sleep(Duration::from_millis(1));
+        std::thread::sleep(std::time::Duration::from_millis(1));
         let b = fresh_prefix();
         assert_ne!(a, b);
         assert!(fairway_transport::config_for_prefix(&a).is_ok());
-    }
-}
-
-/// Liveness by heartbeat: which processes have been silent for too long. A process can be
-/// alive (no exit to see) and still hung; in lockstep the plant's stall timeout catches that,
-/// in realtime only silence does.
-#[derive(Debug, Default)]
-pub struct HeartbeatWatch {
-    last: std::collections::BTreeMap<u32, Instant>,
-    reported: std::collections::BTreeSet<u32>,
-}
-
-impl HeartbeatWatch {
-    /// Records a heartbeat of `role` at `now`.
-    pub fn beat(&mut self, role: u32, now: Instant) {
-        self.last.insert(role, now);
-        self.reported.remove(&role);
-    }
-
-    /// Roles that have beaten before but not within `timeout` of `now`, each reported once per
-    /// silence.
-    pub fn newly_silent(&mut self, now: Instant, timeout: Duration) -> Vec<ProcessRole> {
-        let silent: Vec<u32> = self
-            .last
-            .iter()
-            .filter(|(r, t)| now.duration_since(**t) > timeout && !self.reported.contains(r))
-            .map(|(r, _)| *r)
-            .collect();
-        self.reported.extend(&silent);
-        silent
-            .into_iter()
-            .filter_map(ProcessRole::from_u32)
-            .collect()
-    }
-}
-
-#[cfg(test)]
-mod watch_tests {
-    use super::*;
-
-    #[test]
-    fn silence_is_reported_once_until_the_next_beat() {
-        let t0 = Instant::now();
-        let mut w = HeartbeatWatch::default();
-        w.beat(ProcessRole::Plant as u32, t0);
-        w.beat(ProcessRole::Nmpc as u32, t0 + Duration::from_secs(4));
-        let later = t0 + Duration::from_secs(6);
-        assert_eq!(
-            w.newly_silent(later, Duration::from_secs(5)),
-            vec![ProcessRole::Plant]
-        );
-        assert!(
-            w.newly_silent(later, Duration::from_secs(5)).is_empty(),
-            "once"
-        );
-        w.beat(ProcessRole::Plant as u32, later);
-        assert!(w
-            .newly_silent(later + Duration::from_secs(1), Duration::from_secs(5))
-            .is_empty());
     }
 }

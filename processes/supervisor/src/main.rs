@@ -1,6 +1,7 @@
 //! `fairway-supervisor`: runs one scenario as a set of processes (see the crate docs).
 
 use clap::{Parser, ValueEnum};
+use fairway_scenario::faults::FaultConfig;
 use fairway_scenario::{ClockMode, ControllerName, Overrides};
 use fairway_supervisor::{out_dir_for, plan, prepare_out_dir, resolve_scenario, supervise};
 use fairway_transport::cli::{init_logging, EXIT_BAD_INPUT, EXIT_FAILURE};
@@ -13,7 +14,8 @@ use std::path::PathBuf;
     version,
     after_help = "Exit status: 0 when the run completed (whatever its metrics), 2 for bad input \
                   (the message names the file, the key and what was expected), 1 when the system \
-                  failed (see DIR/logs/), 130 after Ctrl-C (what was recorded is kept)."
+                  failed (see DIR/logs/), 130 after Ctrl-C (what was recorded is kept). A folder another live \
+                  run holds is refused with status 2."
 )]
 struct Args {
     /// Scenario file (TOML, every key in config/scenarios/README.md).
@@ -34,6 +36,14 @@ struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Adds a fault to the scenario's `[[faults]]`: `process:kind:at_s[:duration_s]`, e.g.
+    /// `guidance:kill:20` or `nmpc:stop:30:3` (repeatable).
+    #[arg(long, value_parser = fault_spec)]
+    fault: Vec<FaultConfig>,
+}
+
+fn fault_spec(s: &str) -> Result<FaultConfig, String> {
+    FaultConfig::parse_spec(s)
 }
 
 /// `--controller`.
@@ -85,11 +95,14 @@ fn positive_number(s: &str) -> Result<f64, String> {
 
 fn main() {
     init_logging();
+    // Stop handling first: a Ctrl-C during start-up is a stop like any other.
+    let stop = fairway_transport::shutdown::stop_flag();
     let args = Args::parse();
     let overrides = Overrides {
         controller: args.controller.map(Into::into),
         clock: args.clock.map(Into::into),
         time_scale: args.time_scale,
+        faults: args.fault,
     };
     let scenario = resolve_scenario(&args.scenario, &overrides).unwrap_or_else(|e| {
         eprintln!("error: {e}");
@@ -97,10 +110,12 @@ fn main() {
     });
     let out_dir = out_dir_for(&scenario, args.out.as_deref());
     let plan = plan(&scenario, &out_dir, &fairway_supervisor::fresh_prefix());
-    if let Err(e) = prepare_out_dir(&plan, &scenario) {
+    let _lock = prepare_out_dir(&plan, &scenario).unwrap_or_else(|e| {
         eprintln!("error: {e}");
-        std::process::exit(EXIT_FAILURE);
-    }
+        // A folder another run holds is the caller's choice to change, like bad input.
+        let busy = matches!(e, fairway_supervisor::SupervisorError::Busy { .. });
+        std::process::exit(if busy { EXIT_BAD_INPUT } else { EXIT_FAILURE });
+    });
     eprintln!(
         "fairway: scenario {} ({} s, {}, controller {}) -> {}",
         scenario.name,
@@ -113,8 +128,7 @@ fn main() {
         .ok()
         .and_then(|p| p.parent().map(|d| d.to_path_buf()))
         .unwrap_or_else(|| PathBuf::from("."));
-    let stop = fairway_transport::shutdown::stop_flag();
-    let record = supervise(&plan, scenario.duration_s, &bin_dir, !args.quiet, &stop);
+    let record = supervise(&plan, &scenario, &bin_dir, !args.quiet, &stop);
     eprintln!("{}", record.message(&out_dir));
     std::process::exit(record.exit_code());
 }

@@ -1,23 +1,19 @@
-//! What the supervisor does while a run goes: shows simulated time and watches the heartbeats.
+//! What the supervisor sees of a run while it goes: simulated time (for the progress bar and
+//! the fault schedule in realtime) and every process's last heartbeat.
 
 use crate::progress::ProgressBar;
-use crate::HeartbeatWatch;
 use fairway_transport::{Bus, BusError, Sub};
-use fairway_types::{services, ClockTick, Heartbeat};
+use fairway_types::{services, ClockTick, Heartbeat, ProcessRole};
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-/// A process silent this long is reported (it may be hung: alive, but not working).
-pub const HEARTBEAT_TIMEOUT: Duration = Duration::from_secs(5);
-
-/// How long one [`Monitor::wait`] waits for a clock tick.
-const WAKE: Duration = Duration::from_millis(100);
-
-/// The run monitor: the progress bar on the plant's clock and the heartbeat watch. Without a
-/// bus (it could not be opened) it only paces the supervision loop.
+/// The run monitor: the progress bar on the plant's clock and the heartbeats. Without a bus
+/// (it could not be opened) it only paces the supervision loop.
 pub struct Monitor {
     clock: Option<Sub<ClockTick>>,
     health: Option<Sub<Heartbeat>>,
-    watch: HeartbeatWatch,
+    beats: BTreeMap<(u32, u32), (Heartbeat, Instant)>,
+    sim_time_s: Option<f64>,
     bar: ProgressBar,
 }
 
@@ -39,34 +35,49 @@ impl Monitor {
         Self {
             clock,
             health,
-            watch: HeartbeatWatch::default(),
+            beats: BTreeMap::new(),
+            sim_time_s: None,
             bar: ProgressBar::new(duration_s, progress),
         }
     }
 
-    /// Waits up to 100 ms for the next tick, shows its time and reports processes that have
-    /// gone silent.
-    pub fn wait(&mut self) {
+    /// Waits up to `timeout` for the next tick, then [`Monitor::poll`]s.
+    pub fn wait(&mut self, timeout: Duration) {
         match self.clock.as_mut() {
             Some(c) => {
-                c.wait(WAKE);
-                if let Ok(Some((_, t))) = c.latest() {
-                    self.bar.update(t.sim_time_ns as f64 * 1e-9);
-                }
+                c.wait(timeout);
             }
-            None => std::thread::sleep(WAKE),
+            None => std::thread::sleep(timeout),
+        }
+        self.poll();
+    }
+
+    /// Takes the newest tick (shown on the bar) and the heartbeats, without waiting.
+    pub fn poll(&mut self) {
+        if let Some(c) = self.clock.as_mut() {
+            if let Ok(Some((_, t))) = c.latest() {
+                let sim_s = t.sim_time_ns as f64 * 1e-9;
+                self.sim_time_s = Some(sim_s);
+                self.bar.update(sim_s);
+            }
         }
         if let Some(h) = self.health.as_mut() {
             let now = Instant::now();
-            let watch = &mut self.watch;
-            let _ = h.drain(|_, beat| watch.beat(beat.role, now));
-            for role in watch.newly_silent(now, HEARTBEAT_TIMEOUT) {
-                tracing::warn!(
-                    "{} has sent no heartbeat for {HEARTBEAT_TIMEOUT:?}",
-                    role.name()
-                );
-            }
+            let beats = &mut self.beats;
+            let _ = h.drain(|_, beat| {
+                beats.insert((beat.role, beat.pid), (*beat, now));
+            });
         }
+    }
+
+    /// Simulated time of the newest tick; `None` before the first.
+    pub fn sim_time_s(&self) -> Option<f64> {
+        self.sim_time_s
+    }
+
+    /// The last heartbeat of `role` from process `pid`, with the wall time it arrived.
+    pub fn last_beat(&self, role: ProcessRole, pid: u32) -> Option<(Heartbeat, Instant)> {
+        self.beats.get(&(role as u32, pid)).copied()
     }
 
     /// Ends the progress line.
