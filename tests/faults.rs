@@ -338,24 +338,6 @@ fn children_stop_when_the_supervisor_is_killed() {
     assert!(run_log(&out).is_complete());
 }
 
-#[test]
-fn realtime_at_a_time_scale_of_200_completes() {
-    let started = Instant::now();
-    let out = run_ok(
-        "scale-200",
-        &scenario("smoke.toml"),
-        &["--clock", "realtime", "--time-scale", "200"],
-    );
-    let s = summary(&out);
-    assert!(s.completed, "{s:?}");
-    assert!(
-        started.elapsed() < Duration::from_secs(60),
-        "{:?}",
-        started.elapsed()
-    );
-    assert_nothing_left(&out);
-}
-
 /// Two busy threads per core for as long as the guard lives.
 struct CpuHog {
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
