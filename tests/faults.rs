@@ -1,287 +1,396 @@
-//! Faults on the command path, in realtime (time scale 5) on a short head-on encounter with the
-//! NMPC in charge: the real release binaries, started from the supervisor's own plan, one of
-//! them killed or stopped at a given simulated time. Each asserts from the recorded log.
-//!
-//! The processes are started here rather than by `fairway-supervisor`, which today ends a run
-//! when any process dies: these tests are about what the helm and the plant do when a process
-//! dies, whatever the supervisor then does.
+//! Faults end to end: processes killed, stopped and crash-looping under the real supervisor, in
+//! lockstep (so each run is reproducible), and the supervisor's own failure modes.
 
-use fairway_e2e::{bin_dir, out_dir, run_log, summary};
-use fairway_runfiles::records::Logged;
-use fairway_scenario::Overrides;
-use fairway_transport::{Bus, Sub};
-use fairway_types::{
-    services, AppliedForces, ClockTick, ControllerKind, HelmDecision, HelmSource, ProcessRole,
-    VesselStateSample,
-};
-use std::fs::File;
+use fairway_e2e::{json, out_dir, repo_root, run_log, run_ok, scenario, summary, supervisor};
+use fairway_runfiles::summary::{FaultRecord, Summary};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Own ship north from the origin at 7 m/s, the target 800 m ahead on the same line coming
-/// south at 7 m/s: without avoidance they would meet at about 57 s.
-const HEAD_ON: &str = r#"
-name = "fault-head-on"
-duration_s = 90.0
-
-[clock]
-mode = "realtime"
-time_scale = 5.0
-
-[controller]
-kind = "nmpc"
-
-[own_ship]
-start = { north_m = 0.0, east_m = 0.0, surge_mps = 7.0 }
-waypoints = [{ north_m = 1400.0, east_m = 0.0 }]
-speed_mps = 7.0
-
-[[targets]]
-id = 1
-waypoints = [{ north_m = 800.0, east_m = 0.0 }, { north_m = -800.0, east_m = 0.0 }]
-speed_mps = 7.0
-"#;
-
-struct Proc {
-    role: ProcessRole,
-    child: Child,
+/// A shipped scenario with `duration_s` shortened (and any extra TOML appended), written into a
+/// fresh folder; returns the file.
+fn scenario_variant(name: &str, file: &str, duration_s: f64, extra: &str) -> String {
+    let text = std::fs::read_to_string(scenario(file)).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.starts_with("duration_s") {
+            out.push_str(&format!("duration_s = {duration_s}\n"));
+        } else if line.starts_with("path = \"../charts") {
+            // The chart path is relative to the shipped file.
+            let rel = line.trim_start_matches("path = \"").trim_end_matches('"');
+            let abs = repo_root().join("config/scenarios").join(rel);
+            out.push_str(&format!("path = {:?}\n", abs.display().to_string()));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out.push_str(extra);
+    let dir = out_dir(&format!("{name}-scenario"));
+    let path = dir.join(file);
+    std::fs::write(&path, out).unwrap();
+    path.display().to_string()
 }
 
-/// A run started from the supervisor's plan, with a clock subscription to follow it.
-struct FaultRun {
-    out: PathBuf,
-    prefix: String,
-    procs: Vec<Proc>,
-    _bus: Bus,
-    clock: Sub<ClockTick>,
+/// Processes still alive whose command line names `out` (every process of a run gets `--out`).
+fn processes_of(out: &Path) -> Vec<String> {
+    let needle = out.display().to_string();
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else {
+            continue;
+        };
+        let cmdline = String::from_utf8_lossy(&cmdline).replace('\0', " ");
+        if cmdline.contains(&needle) && cmdline.contains("fairway-") {
+            found.push(format!(
+                "{}: {cmdline}",
+                entry.file_name().to_string_lossy()
+            ));
+        }
+    }
+    found
 }
 
-impl FaultRun {
-    fn start(name: &str) -> Self {
-        let out = out_dir(name);
-        let input = out.join("input.toml");
-        std::fs::write(&input, HEAD_ON).unwrap();
-        let scenario = fairway_supervisor::resolve_scenario(&input, &Overrides::default()).unwrap();
-        let prefix = fairway_supervisor::fresh_prefix();
-        let plan = fairway_supervisor::plan(&scenario, &out, &prefix);
-        fairway_supervisor::prepare_out_dir(&plan, &scenario).unwrap();
-        let bus = Bus::new(ProcessRole::Supervisor, &prefix).unwrap();
-        let clock = bus.subscriber::<ClockTick>(services::CLOCK, 1).unwrap();
-        let procs = plan
-            .processes
-            .iter()
-            .map(|p| {
-                let log =
-                    File::create(out.join("logs").join(format!("{}.log", p.role.name()))).unwrap();
-                let child = Command::new(bin_dir().join(format!("fairway-{}", p.role.name())))
-                    .args(&p.args)
-                    .stdin(Stdio::null())
-                    .stdout(log.try_clone().unwrap())
-                    .stderr(log)
-                    .spawn()
-                    .unwrap();
-                Proc {
-                    role: p.role,
-                    child,
-                }
+/// Nothing of the run is left: no process, no shared-memory file of its prefix.
+fn assert_nothing_left(out: &Path) {
+    let left = processes_of(out);
+    assert!(left.is_empty(), "orphans: {left:?}");
+    let run = json(&out.join("run.json"));
+    assert_eq!(run["shared_memory_left"], 0, "{run}");
+    let prefix = run["prefix"].as_str().unwrap();
+    let files = fairway_transport::cleanup::leftover_files(prefix);
+    assert!(files.is_empty(), "left behind: {files:?}");
+}
+
+fn faults(s: &Summary) -> &[FaultRecord] {
+    s.faults.as_deref().expect("a faults block")
+}
+
+fn assert_restarted_once(r: &FaultRecord) {
+    assert_eq!((r.restarts, r.gave_up), (1, false), "{r:?}");
+    assert_eq!(
+        r.detected_after_ms,
+        Some(0.0),
+        "killed between two ticks: {r:?}"
+    );
+    // The default backoff, then the first tick after the hold it rejoined in.
+    assert_eq!(r.restarted_after_ms, Some(500.0), "{r:?}");
+    assert_eq!(r.recovered_after_ms, Some(520.0), "{r:?}");
+}
+
+#[test]
+fn killed_observer_guidance_and_tracking_are_restarted_and_head_on_ends_without_collision() {
+    // Head-on to just past the encounter (the ships meet at about 200 s).
+    let file = scenario_variant("kills", "head-on.toml", 260.0, "");
+    let out = run_ok(
+        "kills",
+        &file,
+        &[
+            "--fault",
+            "observer:kill:60",
+            "--fault",
+            "guidance:kill:120",
+            "--fault",
+            "tracking:kill:170",
+        ],
+    );
+    let s = summary(&out);
+    let f = faults(&s);
+    assert_eq!(
+        f.iter().map(|r| r.process.as_str()).collect::<Vec<_>>(),
+        ["observer", "guidance", "tracking"]
+    );
+    f.iter().for_each(assert_restarted_once);
+    assert_eq!(s.degraded, Some(false));
+    assert!(s.completed && !s.collision, "{s:?}");
+    assert!(s.min_target_distance_m.unwrap() > 30.0, "{s:?}");
+    // The restarted ones were back at work: their heartbeats cover the run.
+    for role in ["observer", "guidance", "tracking"] {
+        let log = std::fs::read_to_string(out.join("logs").join(format!("{role}.log"))).unwrap();
+        assert!(log.contains("restart 1"), "{role}: {log}");
+    }
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn a_crash_loop_is_given_up_after_three_crashes_and_the_run_completes_degraded() {
+    let out = run_ok(
+        "crash-loop",
+        &scenario("smoke-nmpc.toml"),
+        &["--fault", "observer:crash_loop:10"],
+    );
+    let s = summary(&out);
+    let r = &faults(&s)[0];
+    assert_eq!(
+        (r.process.as_str(), r.kind.as_str()),
+        ("observer", "crash_loop")
+    );
+    assert_eq!((r.restarts, r.gave_up), (2, true), "{r:?}");
+    assert_eq!(r.recovered_after_ms, None, "{r:?}");
+    assert_eq!(s.degraded, Some(true));
+    assert!(s.completed && !s.collision, "{s:?}");
+    let sup = std::fs::read_to_string(out.join("run.json")).unwrap();
+    assert!(sup.contains("\"degraded\": true"), "{sup}");
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn fault_runs_in_lockstep_are_reproducible() {
+    let run = |name| {
+        run_ok(
+            name,
+            &scenario("smoke-nmpc.toml"),
+            &[
+                "--fault",
+                "guidance:kill:8",
+                "--fault",
+                "tracking:stop:15:2",
+                "--fault",
+                "baseline:kill:25.5",
+            ],
+        )
+    };
+    let (a, b) = (run("repro-a"), run("repro-b"));
+    let log = |out: &Path| std::fs::read(out.join("run.mcap")).unwrap();
+    assert!(
+        log(&a) == log(&b),
+        "run.mcap differs between two fault runs"
+    );
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(faults(&sa), faults(&sb));
+    let stop = &faults(&sa)[1];
+    assert_eq!(
+        (
+            stop.detected_after_ms,
+            stop.restarts,
+            stop.recovered_after_ms
+        ),
+        (None, 0, Some(2000.0)),
+        "a 2 s stop is a pause, within the 5 s hung deadline: {stop:?}"
+    );
+    assert_nothing_left(&a);
+}
+
+/// Deterministic pseudo-random numbers (splitmix64), so the chaos run is the same every time.
+fn splitmix(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[test]
+fn seeded_chaos_kills_a_process_every_5_to_30_s_and_head_on_ends_without_collision() {
+    let victims = ["tracking", "guidance", "observer", "baseline", "nmpc"];
+    let mut seed = 2026_u64;
+    let mut t = 0.0;
+    let mut faults_toml = String::new();
+    let mut n = 0;
+    loop {
+        t += 5.0 + (splitmix(&mut seed) % 2501) as f64 / 100.0;
+        if t >= 250.0 {
+            break;
+        }
+        let victim = victims[(splitmix(&mut seed) % victims.len() as u64) as usize];
+        faults_toml.push_str(&format!(
+            "[[faults]]\nat_s = {t}\nprocess = \"{victim}\"\nkind = \"kill\"\n"
+        ));
+        n += 1;
+    }
+    println!("chaos: {n} kills\n{faults_toml}");
+    let file = scenario_variant("chaos", "head-on.toml", 260.0, &faults_toml);
+    let out = run_ok("chaos", &file, &[]);
+    let s = summary(&out);
+    let f = faults(&s);
+    assert_eq!(f.len(), n);
+    for r in f {
+        assert!(r.restarts >= 1 && !r.gave_up, "{r:?}");
+        assert_eq!(r.detected_after_ms, Some(0.0), "{r:?}");
+    }
+    assert_eq!(s.degraded, Some(false));
+    assert!(s.completed && !s.collision, "{s:?}");
+    println!(
+        "chaos: min target distance {:.1} m",
+        s.min_target_distance_m.unwrap()
+    );
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn a_killed_recorder_leaves_a_log_readable_to_its_last_flush() {
+    let out = run_ok(
+        "recorder-kill",
+        &scenario("smoke-nmpc.toml"),
+        &["--fault", "recorder:kill:22"],
+    );
+    let log = run_log(&out);
+    assert!(!log.is_complete(), "the recorder could not close it");
+    let (messages, truncated) = log.recovered_messages().unwrap();
+    assert!(truncated);
+    let last_tick_s = messages
+        .iter()
+        .filter(|m| m.topic() == "/fairway/clock")
+        .map(|m| m.log_time_ns as f64 * 1e-9)
+        .fold(0.0, f64::max);
+    // Flushed every 5 s of simulated time: the chunk up to 20 s is there (the recorder writes a
+    // tick once the next has begun), nothing after 22 s.
+    assert!((19.9..22.0).contains(&last_tick_s), "{last_tick_s}");
+    // The run went on without it (the recorder is not restarted), and says so.
+    let run = json(&out.join("run.json"));
+    assert_eq!(run["outcome"], "completed", "{run}");
+    assert_eq!(run["degraded"], true, "{run}");
+    assert_eq!(run["faults"][0]["process"], "recorder", "{run}");
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn a_second_run_into_a_folder_a_live_run_holds_is_refused() {
+    let out = out_dir("locked");
+    let _held = fairway_supervisor::lock_out_dir(&out).unwrap();
+    let o = out.display().to_string();
+    let r = supervisor(&["--scenario", &scenario("smoke.toml"), "--out", &o]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("in use by another run"), "{err}");
+    assert!(
+        err.contains(&std::process::id().to_string()),
+        "names the holder: {err}"
+    );
+    assert!(
+        !out.join("logs").exists(),
+        "nothing of the refused run was written"
+    );
+}
+
+fn spawn_supervisor(out: &Path, args: &[&str]) -> std::process::Child {
+    use std::os::unix::process::CommandExt;
+    Command::new(fairway_e2e::bin_dir().join("fairway-supervisor"))
+        .args(args)
+        .args(["--out", &out.display().to_string(), "--quiet"])
+        .current_dir(repo_root())
+        .stderr(Stdio::piped())
+        // Its own process group, like a shell job: a terminal's Ctrl-C goes to the group.
+        .process_group(0)
+        .spawn()
+        .unwrap()
+}
+
+fn wait_until_gone(out: &Path, timeout: Duration) -> Vec<String> {
+    let start = Instant::now();
+    loop {
+        let left = processes_of(out);
+        if left.is_empty() || start.elapsed() > timeout {
+            return left;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn ctrl_c_during_start_up_is_an_interrupt_with_nothing_left() {
+    let out = out_dir("ctrl-c-start");
+    let mut child = spawn_supervisor(&out, &["--scenario", &scenario("smoke-nmpc.toml")]);
+    // The processes are starting: the log folder exists, the run has not got far.
+    let started = Instant::now();
+    while !out.join("logs").exists() && started.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(100));
+    // SAFETY: signalling the process group of our own child, as a terminal does on Ctrl-C.
+    unsafe { libc::kill(-(child.id() as libc::pid_t), libc::SIGINT) };
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    use std::io::Read;
+    let _ = child.stderr.take().unwrap().read_to_string(&mut err);
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(!err.contains("killed by signal"), "{err}");
+    assert!(wait_until_gone(&out, Duration::from_secs(5)).is_empty());
+    assert_nothing_left(&out);
+}
+
+#[test]
+fn children_stop_when_the_supervisor_is_killed() {
+    let out = out_dir("supervisor-kill");
+    let mut child = spawn_supervisor(
+        &out,
+        &[
+            "--scenario",
+            &scenario("smoke-nmpc.toml"),
+            "--clock",
+            "realtime",
+            "--time-scale",
+            "1",
+        ],
+    );
+    let started = Instant::now();
+    while !out.join("run.mcap").exists() && started.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(processes_of(&out).len() >= 7, "{:?}", processes_of(&out));
+    // SAFETY: our own child.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGKILL) };
+    let _ = child.wait();
+    let left = wait_until_gone(&out, Duration::from_secs(10));
+    assert!(left.is_empty(), "orphans: {left:?}");
+    // They stopped on SIGTERM, as after Ctrl-C: the recorder closed its log.
+    assert!(run_log(&out).is_complete());
+}
+
+/// Two busy threads per core for as long as the guard lives.
+struct CpuHog {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl CpuHog {
+    fn start() -> Self {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let n = 2 * std::thread::available_parallelism().map_or(2, |n| n.get());
+        let threads = (0..n)
+            .map(|_| {
+                let stop = stop.clone();
+                std::thread::spawn(move || {
+                    let mut x = 0_u64;
+                    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        x = std::hint::black_box(
+                            x.wrapping_mul(6364136223846793005).wrapping_add(1),
+                        );
+                    }
+                })
             })
             .collect();
-        Self {
-            out,
-            prefix,
-            procs,
-            _bus: bus,
-            clock,
+        Self { stop, threads }
+    }
+}
+
+impl Drop for CpuHog {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
         }
     }
-
-    /// Blocks until the plant's clock reaches `t_s` of simulated time.
-    fn wait_until(&mut self, t_s: f64) {
-        let start = Instant::now();
-        loop {
-            if let Ok(Some((_, t))) = self.clock.latest() {
-                if t.sim_time_ns as f64 * 1e-9 >= t_s {
-                    return;
-                }
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(60),
-                "the run did not reach {t_s} s; logs in {}",
-                self.out.join("logs").display()
-            );
-            self.clock.wait(Duration::from_millis(20));
-        }
-    }
-
-    fn signal(&self, role: ProcessRole, signal: i32) {
-        let p = self.procs.iter().find(|p| p.role == role).unwrap();
-        // SAFETY: kill() on a child pid this test started and has not reaped.
-        let r = unsafe { libc::kill(p.child.id() as libc::pid_t, signal) };
-        assert_eq!(r, 0, "kill {} {signal}", role.name());
-    }
-
-    /// Waits for every process to end (the plant ends the scenario, the others follow on the
-    /// final tick), then removes what the dead left in shared memory and checks nothing is left.
-    fn finish(mut self) -> PathBuf {
-        let start = Instant::now();
-        for p in &mut self.procs {
-            loop {
-                if p.child.try_wait().unwrap().is_some() {
-                    break;
-                }
-                if start.elapsed() > Duration::from_secs(90) {
-                    let _ = p.child.kill();
-                    let _ = p.child.wait();
-                    panic!(
-                        "{} did not end; logs in {}",
-                        p.role.name(),
-                        self.out.display()
-                    );
-                }
-                std::thread::sleep(Duration::from_millis(50));
-            }
-        }
-        drop(self.clock);
-        drop(self._bus);
-        let left = fairway_supervisor::clean_shared_memory(&self.prefix);
-        assert!(left.is_empty(), "shared memory left: {left:?}");
-        self.out
-    }
-}
-
-/// The helm's decisions from the log: (time, source).
-fn decisions(out: &Path) -> Vec<(f64, HelmSource)> {
-    run_log(out)
-        .records::<HelmDecision>("/fairway/helm/decision")
-        .unwrap()
-        .into_iter()
-        .map(|r: Logged<HelmDecision>| {
-            (
-                r.header.sim_time_s,
-                HelmSource::from_u32(r.data.source).unwrap(),
-            )
-        })
-        .collect()
-}
-
-fn first_after(d: &[(f64, HelmSource)], t_s: f64, source: HelmSource) -> Option<f64> {
-    d.iter()
-        .find(|(t, s)| *t >= t_s && *s == source)
-        .map(|(t, _)| *t)
-}
-
-/// No target came within the collision line and the summary says so.
-fn assert_no_collision(out: &Path) {
-    let s = summary(out);
-    assert!(!s.collision, "collision: {:?}", s.targets);
-    let cpa = s.min_target_distance_m.unwrap();
-    assert!(cpa > s.thresholds.collision_m, "CPA {cpa} m");
-    println!("min CPA {cpa:.1} m");
-}
-
-const FAULT_S: f64 = 20.0;
-
-#[test]
-fn nmpc_killed_the_baseline_takes_over_within_1_5_s() {
-    let mut run = FaultRun::start("kill-nmpc");
-    run.wait_until(FAULT_S);
-    run.signal(ProcessRole::Nmpc, libc::SIGKILL);
-    let out = run.finish();
-    let d = decisions(&out);
-    // The NMPC was in charge before the fault.
-    assert!(d
-        .iter()
-        .filter(|(t, _)| (2.0..FAULT_S - 1.0).contains(t))
-        .all(|(_, s)| *s == HelmSource::Nmpc));
-    let takeover = first_after(&d, FAULT_S, HelmSource::Baseline).expect("baseline in charge");
-    println!("kill nmpc at {FAULT_S} s: baseline at {takeover:.2} s");
-    assert!(
-        takeover - FAULT_S <= 1.5,
-        "takeover after {:.2} s",
-        takeover - FAULT_S
-    );
-    // It stays with the baseline (the NMPC is dead) and never needs the MRC.
-    assert!(d
-        .iter()
-        .filter(|(t, _)| *t > takeover)
-        .all(|(_, s)| *s == HelmSource::Baseline));
-    assert_no_collision(&out);
-    let s = summary(&out);
-    let h = s.helm.unwrap();
-    assert!(h.baseline_s > 60.0 && h.plant_mrc_s == 0.0, "{h:?}");
-    assert_eq!(s.degraded, Some(true));
 }
 
 #[test]
-fn nmpc_stopped_for_3_s_hands_over_and_takes_back() {
-    let mut run = FaultRun::start("stop-nmpc");
-    run.wait_until(FAULT_S);
-    run.signal(ProcessRole::Nmpc, libc::SIGSTOP);
-    run.wait_until(FAULT_S + 3.0);
-    run.signal(ProcessRole::Nmpc, libc::SIGCONT);
-    let out = run.finish();
-    let d = decisions(&out);
-    let takeover = first_after(&d, FAULT_S, HelmSource::Baseline).expect("baseline in charge");
-    let back = first_after(&d, takeover, HelmSource::Nmpc).expect("NMPC back in charge");
-    println!(
-        "SIGSTOP nmpc at {FAULT_S} s for 3 s: baseline at {takeover:.2} s, NMPC at {back:.2} s"
-    );
-    assert!(
-        takeover - FAULT_S <= 1.5,
-        "takeover after {:.2} s",
-        takeover - FAULT_S
-    );
-    // Back after it resumes: two valid solves, 0.5 s apart, after SIGCONT.
-    assert!(back > FAULT_S + 3.0, "{back}");
-    assert!(back < FAULT_S + 3.0 + 3.0, "NMPC back only at {back}");
-    assert!(d
-        .iter()
-        .filter(|(t, _)| *t > back)
-        .all(|(_, s)| *s == HelmSource::Nmpc));
-    assert_no_collision(&out);
-}
-
-#[test]
-fn helm_killed_the_plant_applies_the_minimum_risk_condition() {
-    let mut run = FaultRun::start("kill-helm");
-    run.wait_until(FAULT_S);
-    run.signal(ProcessRole::Helm, libc::SIGKILL);
-    let out = run.finish();
-    let log = run_log(&out);
-    let applied = log
-        .records::<AppliedForces>("/fairway/ownship/applied")
-        .unwrap();
-    let first_mrc = applied
-        .iter()
-        .find(|r| r.data.command_source == ControllerKind::Mrc as u32)
-        .map(|r| r.header.sim_time_s)
-        .expect("the plant applied the MRC");
-    println!("kill helm at {FAULT_S} s: plant MRC from {first_mrc:.2} s");
-    // The last command came before the kill; the MRC starts 1.0 s after it.
-    assert!(
-        first_mrc > FAULT_S - 1.0 && first_mrc <= FAULT_S + 1.5,
-        "{first_mrc}"
-    );
-    assert!(applied
-        .iter()
-        .filter(|r| r.header.sim_time_s > first_mrc)
-        .all(|r| r.data.command_source == ControllerKind::Mrc as u32));
-    // Slowed to the safe speed (2 m/s) within 30 s.
-    let truth = log
-        .records::<VesselStateSample>("/fairway/truth/ownship")
-        .unwrap();
-    let late: Vec<_> = truth
-        .iter()
-        .filter(|r| r.header.sim_time_s > first_mrc + 30.0)
-        .collect();
-    assert!(!late.is_empty());
-    assert!(
-        late.iter().all(|r| r.data.surge_mps < 2.5),
-        "surge {:?}",
-        late.last().map(|r| r.data.surge_mps)
-    );
-    let s = summary(&out);
-    assert!(s.helm.unwrap().plant_mrc_s > 30.0, "{:?}", s.helm);
-    assert_eq!(s.degraded, Some(true));
+fn a_lockstep_run_under_a_cpu_hog_gives_the_same_summary() {
+    let quiet = run_ok("hog-quiet", &scenario("smoke-nmpc.toml"), &[]);
+    let busy = {
+        let _hog = CpuHog::start();
+        run_ok("hog-busy", &scenario("smoke-nmpc.toml"), &[])
+    };
+    let part = |out: &PathBuf| {
+        let mut s = summary(out);
+        s.wall_time_s = 0.0;
+        s.processes.clear();
+        if let Some(n) = s.nmpc.as_mut() {
+            n.solve_ms = Default::default();
+        }
+        s
+    };
+    assert_eq!(part(&quiet), part(&busy));
+    let log = |out: &Path| std::fs::read(out.join("run.mcap")).unwrap();
+    assert!(log(&quiet) == log(&busy), "run.mcap differs under load");
 }

@@ -77,11 +77,42 @@ pub struct Summary {
     /// (files from before the helm).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub helm: Option<HelmSummary>,
+    /// Faults (injected or not) and what the supervisor did about them, in order; absent from a
+    /// run without any. Written by the supervisor after the recorder has finished.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faults: Option<Vec<FaultRecord>>,
     /// The run spent time degraded: the configured controller was not in charge (the baseline
-    /// stood in for the NMPC, or a minimum-risk condition, in the helm or the plant), or a
-    /// consumer rejected or found stale inputs. `None` in files from before it.
+    /// stood in for the NMPC, or a minimum-risk condition, in the helm or the plant), a consumer
+    /// rejected or found stale inputs, or the supervisor gave up on a process and the run went
+    /// on without it. `None` in files from before it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub degraded: Option<bool>,
+}
+
+/// One fault of `summary.json`'s `faults`. Times are simulated milliseconds after `t_s`;
+/// `null` when the step did not happen.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultRecord {
+    /// Simulated time of the fault \[s\].
+    pub t_s: f64,
+    /// Process name.
+    pub process: String,
+    /// `kill`, `stop`, `crash_loop`, `stall_solve`, or `crash` / `exit` for one not injected.
+    pub kind: String,
+    /// The supervisor saw the process dead or hung.
+    pub detected_after_ms: Option<f64>,
+    /// Another source took over the command (from the helm's decisions; `null` without them).
+    pub fallback_after_ms: Option<f64>,
+    /// The (last) new instance was started.
+    pub restarted_after_ms: Option<f64>,
+    /// The process was back at work: its first tick after rejoining (lockstep), its first
+    /// heartbeat with a cycle (realtime), or the end of a stop.
+    pub recovered_after_ms: Option<f64>,
+    /// Restarts this fault caused.
+    pub restarts: u32,
+    /// The supervisor gave up on the process (3 crashes within the window, or no restart
+    /// policy): the run went on without it.
+    pub gave_up: bool,
 }
 
 impl Summary {
@@ -178,6 +209,7 @@ impl Summary {
                 switches: 1,
                 ..Default::default()
             }),
+            faults: None,
             degraded: Some(false),
         }
     }

@@ -227,3 +227,4 @@ pub mod qp;
 pub mod rk4;
 pub mod sim;
 pub mod solver;
+pub mod stall;

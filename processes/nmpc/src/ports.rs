@@ -10,7 +10,8 @@
 //! Stale inputs are counted in the heartbeat's `stale_samples`, corrupt ones (non-finite or out
 //! of range) in `samples_skipped`.
 
-use crate::controller::{Inputs, NmpcController};
+use crate::controller::{Inputs, NmpcController, StepOutput};
+use crate::stall::{SolveStall, Stall};
 use fairway_scenario::deadlines::DeadlinesConfig;
 use fairway_scenario::{ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
@@ -37,7 +38,11 @@ pub struct NmpcPorts {
     plan: Pub<NmpcPlan>,
     status: Pub<NmpcStatus>,
     deadlines: InputDeadlines,
+    stall: SolveStall<Held>,
 }
+
+/// A solve's result held back by a `stall_solve` fault: its stamp and output.
+pub type Held = (Stamp, StepOutput);
 
 /// The deadlines of the NMPC's inputs (`[deadlines]`).
 struct InputDeadlines {
@@ -61,7 +66,8 @@ impl InputDeadlines {
 }
 
 impl NmpcPorts {
-    /// Opens the NMPC's services, with the input deadlines of `scenario`.
+    /// Opens the NMPC's services, with the input deadlines and the `stall_solve` faults of
+    /// `scenario`.
     ///
     /// # Errors
     /// [`BusError`].
@@ -75,8 +81,18 @@ impl NmpcPorts {
             plan: bus.publisher(services::NMPC_PLAN)?,
             status: bus.publisher(services::NMPC_STATUS)?,
             deadlines: InputDeadlines::of(scenario),
+            stall: SolveStall::from_scenario(scenario),
             bus,
         })
+    }
+
+    fn publish(&mut self, (stamp, out): Held) -> Result<(), BusError> {
+        if let Some(c) = out.command {
+            self.proposal.send(stamp, &c)?;
+        }
+        self.plan.send(stamp, &out.plan)?;
+        self.status.send(stamp, &out.status)?;
+        Ok(())
     }
 
     /// One wake-up: a sample if due. Returns the simulated time of the state it saw.
@@ -92,6 +108,11 @@ impl NmpcPorts {
         let guidance = self.guidance.latest_peer(tick)?;
         let disturbance = self.disturbance.latest_peer(tick)?;
         let stamp = Stamp::derived_from(&h);
+        match self.stall.cycle(h.sim_time_ns) {
+            Stall::Busy => return Ok(Some(h.sim_time_ns)),
+            Stall::Release(held) => self.publish(held)?,
+            Stall::Go => {}
+        }
         if ctl.due(h.sim_time_ns) {
             let now = h.sim_time_ns;
             let d = &mut self.deadlines;
@@ -138,11 +159,11 @@ impl NmpcPorts {
                 } else {
                     HealthState::Running
                 });
-                if let Some(c) = out.command {
-                    self.proposal.send(stamp, &c)?;
+                if self.stall.stalls(h.sim_time_ns) {
+                    self.stall.hold((stamp, out));
+                } else {
+                    self.publish((stamp, out))?;
                 }
-                self.plan.send(stamp, &out.plan)?;
-                self.status.send(stamp, &out.status)?;
             }
         }
         Ok(Some(h.sim_time_ns))

@@ -156,6 +156,8 @@ pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
         colregs: colregs(run).0,
         tracking: blocks.tracking,
         helm: blocks.helm,
+        // The supervisor adds these once the run is over (it knows what it did).
+        faults: None,
         degraded: blocks.degraded,
     }
 }
