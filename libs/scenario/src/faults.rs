@@ -66,12 +66,13 @@ impl FaultKind {
 }
 
 /// Processes a fault may hit: all but the plant (the simulated world) and the supervisor.
-pub const FAULT_PROCESSES: [ProcessRole; 6] = [
+pub const FAULT_PROCESSES: [ProcessRole; 7] = [
     ProcessRole::Tracking,
     ProcessRole::Guidance,
     ProcessRole::Observer,
     ProcessRole::Nmpc,
     ProcessRole::Baseline,
+    ProcessRole::Helm,
     ProcessRole::Recorder,
 ];
 

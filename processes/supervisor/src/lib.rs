@@ -354,7 +354,7 @@ pub fn supervise(
         Err(e) => (Err(e), Vec::new(), false),
     };
     if !faults.is_empty() {
-        add_faults_to_summary(&plan.out_dir.join("summary.json"), &faults, degraded);
+        add_faults_to_summary(&plan.out_dir, &faults, degraded);
     }
     let record = RunRecord {
         prefix: plan.prefix.clone(),
@@ -371,21 +371,55 @@ pub fn supervise(
 }
 
 /// Adds `faults` and `degraded` to the recorder's `summary.json` (the recorder cannot know what
-/// the supervisor did). A missing summary (the recorder died) is logged: the faults are still
-/// in `run.json` and the log.
-// Hook for the helm: `fallback_after_ms` stays `None` here; it comes from the helm's decision
-// topic in the log once that exists.
-fn add_faults_to_summary(path: &Path, faults: &[FaultRecord], degraded: bool) {
-    match Summary::read(path) {
+/// the supervisor did), with each fault's `fallback_after_ms` from the helm's decisions in the
+/// log. `degraded` stays true when the recorder found the run degraded already. A missing
+/// summary (the recorder died) is logged: the faults are still in `run.json` and the log.
+fn add_faults_to_summary(out_dir: &Path, faults: &[FaultRecord], degraded: bool) {
+    let path = out_dir.join(fairway_runfiles::SUMMARY);
+    let decisions = helm_sources(&out_dir.join(fairway_runfiles::RUN_LOG));
+    match Summary::read(&path) {
         Ok(mut s) => {
-            s.faults = Some(faults.to_vec());
-            s.degraded = Some(degraded);
-            if let Err(e) = s.write(path) {
+            let mut faults = faults.to_vec();
+            for f in &mut faults {
+                f.fallback_after_ms = fallback_after_ms(&decisions, f.t_s);
+            }
+            s.faults = Some(faults);
+            s.degraded = Some(degraded || s.degraded == Some(true));
+            if let Err(e) = s.write(&path) {
                 tracing::error!("cannot add the faults to the summary: {e}");
             }
         }
         Err(e) => tracing::error!("no summary to add the faults to: {e}"),
     }
+}
+
+/// The helm's decisions in the log, as (simulated time \[s\], source); empty without any (a PID
+/// run without a helm, or a log that cannot be read, which is logged).
+fn helm_sources(run_log: &Path) -> Vec<(f64, u32)> {
+    let records = fairway_runfiles::log::RunLog::open(run_log).and_then(|log| {
+        let topic = format!("/{}", fairway_types::services::HELM_DECISION.name);
+        log.records::<fairway_types::HelmDecision>(&topic)
+    });
+    match records {
+        Ok(r) => r
+            .into_iter()
+            .map(|r| (r.header.sim_time_s, r.data.source))
+            .collect(),
+        Err(e) => {
+            tracing::warn!("no helm decisions for the faults' fallback times: {e}");
+            Vec::new()
+        }
+    }
+}
+
+/// Simulated milliseconds from a fault at `t_s` to the first decision whose source differs from
+/// the one in charge at the fault; `None` when the source never changed.
+fn fallback_after_ms(decisions: &[(f64, u32)], t_s: f64) -> Option<f64> {
+    let before = decisions.iter().rev().find(|(t, _)| *t <= t_s)?.1;
+    decisions
+        .iter()
+        .find(|(t, s)| *t > t_s && *s != before)
+        .map(|(t, _)| (t - t_s) * 1e3)
 }
 
 /// Removes what dead nodes of `prefix` left behind and any remaining file of the prefix;
@@ -430,6 +464,30 @@ mod tests {
 
     fn args_of(plan: &RunPlan, role: ProcessRole) -> &[String] {
         &plan.processes.iter().find(|p| p.role == role).unwrap().args
+    }
+
+    #[test]
+    fn fallback_is_the_first_change_of_source_after_the_fault() {
+        let d = [
+            (9.9, 1),
+            (10.0, 1),
+            (10.5, 1),
+            (11.2, 2),
+            (12.0, 2),
+            (15.0, 1),
+        ];
+        let ms = fallback_after_ms(&d, 10.2).unwrap();
+        assert!((ms - 1000.0).abs() < 1e-6, "{ms}");
+        assert_eq!(
+            fallback_after_ms(&d[..3], 10.2),
+            None,
+            "no change, no fallback"
+        );
+        assert_eq!(
+            fallback_after_ms(&d, 1.0),
+            None,
+            "no decision before the fault"
+        );
     }
 
     #[test]
