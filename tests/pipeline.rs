@@ -271,15 +271,28 @@ fn nmpc_pipeline_runs_with_observer_guidance_and_fallback_standing_by() {
         "/fairway/nmpc/plan",
         "/fairway/nmpc/status",
         "/fairway/control/baseline",
+        "/fairway/control/nmpc",
+        "/fairway/helm/decision",
     ] {
         assert!(
             counts.get(topic).copied().unwrap_or(0) > 0,
             "{topic}: {counts:?}"
         );
     }
-    for p in ["guidance", "observer", "nmpc", "baseline"] {
+    for p in ["guidance", "observer", "nmpc", "baseline", "helm"] {
         assert!(sum.processes[p].heartbeats >= 1, "{p}: {sum:?}");
     }
+    // The healthy NMPC is in charge all run: the helm forwards each of its 80 proposals, the
+    // baseline stands by, and nothing is degraded.
+    let helm = sum.helm.expect("a helm block");
+    assert!(helm.nmpc_s > 39.9, "{helm:?}");
+    assert_eq!(
+        (helm.baseline_s, helm.mrc_s, helm.plant_mrc_s),
+        (0.0, 0.0, 0.0)
+    );
+    assert_eq!((helm.rejected_proposals, helm.stale_events), (0, 0));
+    assert_eq!(sum.degraded, Some(false), "{sum:?}");
+    assert_eq!(counts.get("/fairway/control/command"), Some(&80));
     // The log's statuses carry no wall-clock time: their solve time is zeroed.
     let log = run_log(&out);
     let statuses: Vec<serde_json::Value> = log
