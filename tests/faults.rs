@@ -199,14 +199,24 @@ fn seeded_chaos_kills_a_process_every_5_to_30_s_and_head_on_ends_without_collisi
         n += 1;
     }
     println!("chaos: {n} kills\n{faults_toml}");
-    let file = scenario_variant("chaos", "head-on.toml", 260.0, &faults_toml);
+    // The give-up rule has its own test (the crash loop); here every kill is to be survived, and
+    // with 60 s this seed kills the observer 3 times within one window.
+    let supervision = "[supervision]\ngive_up_window_s = 20.0\n";
+    let file = scenario_variant(
+        "chaos",
+        "head-on.toml",
+        260.0,
+        &format!("{faults_toml}{supervision}"),
+    );
     let out = run_ok("chaos", &file, &[]);
     let s = summary(&out);
     let f = faults(&s);
     assert_eq!(f.len(), n);
     for r in f {
         assert!(r.restarts >= 1 && !r.gave_up, "{r:?}");
-        assert_eq!(r.detected_after_ms, Some(0.0), "{r:?}");
+        // A fault lands on the first tick at or after its time: within one 20 ms plant step.
+        let d = r.detected_after_ms.unwrap();
+        assert!((0.0..20.0).contains(&d), "{r:?}");
     }
     assert_eq!(s.degraded, Some(false));
     assert!(s.completed && !s.collision, "{s:?}");
