@@ -110,7 +110,7 @@ impl Supervision {
         let fault = self
             .faults
             .iter()
-            .filter(|(f, fired)| !fired && f.kind != FaultKind::StallSolve)
+            .filter(|(_, fired)| !fired)
             .map(|(f, _)| f.at_s)
             .reduce(f64::min);
         self.roles
@@ -153,7 +153,7 @@ impl Supervision {
                 continue;
             };
             if fault.kind == FaultKind::StallSolve {
-                // Carried out by the NMPC itself, from the scenario.
+                // Carried out by the NMPC itself, from the scenario: recorded, nothing to do.
                 continue;
             }
             if state.up != Life::Running {
