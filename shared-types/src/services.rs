@@ -45,6 +45,14 @@ pub const CLOCK_DONE: ServiceSpec = ServiceSpec {
     max_buffer: 256,
     history: 0,
 };
+/// Lockstep holds; plant -> supervisor: the tick the plant has finished and holds at until the
+/// supervisor acknowledges it (faults and restarts happen between ticks, so they are reproducible).
+pub const CLOCK_HOLD: ServiceSpec = ServiceSpec {
+    name: "fairway/clock/hold",
+    max_publishers: 1,
+    max_buffer: 16,
+    history: 0,
+};
 /// Measured own-ship state; plant or bridge -> consumers.
 pub const OWNSHIP_STATE: ServiceSpec = single("fairway/ownship/state");
 /// Applied actuator forces; plant or bridge -> observer, recorder.
@@ -57,10 +65,14 @@ pub const TRUTH_DISTURBANCE: ServiceSpec = single("fairway/truth/disturbance");
 pub const TRUTH_TARGETS: ServiceSpec = single("fairway/truth/targets");
 /// Guidance reference; guidance -> controllers.
 pub const GUIDANCE: ServiceSpec = single("fairway/guidance");
-/// The command the plant applies; the controller in charge -> plant or bridge.
+/// The command the plant applies; helm (its only publisher) -> plant or bridge.
 pub const CONTROL_COMMAND: ServiceSpec = single("fairway/control/command");
-/// The baseline's own command when it is not in charge (fallback for the NMPC).
+/// The baseline's proposal; baseline -> helm.
 pub const CONTROL_BASELINE: ServiceSpec = single("fairway/control/baseline");
+/// The NMPC's proposal; NMPC -> helm.
+pub const CONTROL_NMPC: ServiceSpec = single("fairway/control/nmpc");
+/// The helm's decision (source in charge and why); helm -> recorder.
+pub const HELM_DECISION: ServiceSpec = single("fairway/helm/decision");
 /// Disturbance estimate; observer -> NMPC, recorder.
 pub const DISTURBANCE: ServiceSpec = single("fairway/disturbance");
 /// NMPC solver status; NMPC -> recorder.
@@ -86,9 +98,10 @@ pub const HEALTH: ServiceSpec = ServiceSpec {
 };
 
 /// Every service, in the canonical order the recorder writes them.
-pub const ALL: [ServiceSpec; 19] = [
+pub const ALL: [ServiceSpec; 22] = [
     CLOCK,
     CLOCK_DONE,
+    CLOCK_HOLD,
     OWNSHIP_STATE,
     OWNSHIP_APPLIED,
     TRUTH_OWNSHIP,
@@ -97,6 +110,8 @@ pub const ALL: [ServiceSpec; 19] = [
     GUIDANCE,
     CONTROL_COMMAND,
     CONTROL_BASELINE,
+    CONTROL_NMPC,
+    HELM_DECISION,
     DISTURBANCE,
     NMPC_STATUS,
     NMPC_PLAN,

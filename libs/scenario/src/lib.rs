@@ -12,6 +12,9 @@
 
 pub mod check;
 pub mod convert;
+pub mod deadlines;
+pub mod faults;
+pub mod helm;
 pub mod nmpc;
 pub mod observer;
 pub mod sensors;
@@ -151,6 +154,12 @@ pub struct Scenario {
     /// NMPC settings (`[nmpc]`).
     #[serde(default)]
     pub nmpc: nmpc::NmpcConfig,
+    /// The helm's deadlines and the minimum-risk condition (`[helm]`).
+    #[serde(default)]
+    pub helm: helm::HelmConfig,
+    /// How old each consumer's inputs may be (`[deadlines]`).
+    #[serde(default)]
+    pub deadlines: deadlines::DeadlinesConfig,
     /// Disturbance observer settings (`[observer]`).
     #[serde(default)]
     pub observer: observer::ObserverConfig,
@@ -163,6 +172,12 @@ pub struct Scenario {
     /// Tracking process (`[tracking]`).
     #[serde(default)]
     pub tracking: sensors::TrackingConfig,
+    /// Faults the supervisor injects (`[[faults]]`), in any order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<faults::FaultConfig>,
+    /// Restart policy (`[supervision]`).
+    #[serde(default)]
+    pub supervision: faults::SupervisionConfig,
 }
 
 /// Clock mode.
@@ -1086,6 +1101,8 @@ pub struct Overrides {
     pub clock: Option<ClockMode>,
     /// `--time-scale`.
     pub time_scale: Option<f64>,
+    /// `--fault`, added to the file's `[[faults]]`.
+    pub faults: Vec<faults::FaultConfig>,
 }
 
 /// Where the scenario format's JSON Schema is committed, relative to the repository root; every
@@ -1170,6 +1187,7 @@ impl Scenario {
         if let Some(s) = o.time_scale {
             self.clock.time_scale = s;
         }
+        self.faults.extend(o.faults.iter().cloned());
     }
 
     /// Serialises the scenario (the supervisor writes the resolved one into the run folder).
@@ -1209,10 +1227,17 @@ impl Scenario {
             ("evaluation", self.evaluation.validate()),
             ("guidance", self.guidance.validate(plant_rate_hz)),
             ("nmpc", self.nmpc.validate(plant_rate_hz)),
+            ("helm", self.helm.validate(plant_rate_hz)),
+            ("deadlines", self.deadlines.validate()),
             ("observer", self.observer.validate(plant_rate_hz)),
             ("radar", self.radar.validate(plant_rate_hz)),
             ("ais", self.ais.validate()),
             ("tracking", self.tracking.validate(plant_rate_hz)),
+            (
+                "faults",
+                faults::FaultConfig::validate_list(&self.faults, self.duration_s),
+            ),
+            ("supervision", self.supervision.validate()),
         ])
         .map_err(|e| ScenarioError::Invalid {
             file: file.to_path_buf(),
