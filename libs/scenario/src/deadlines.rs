@@ -19,7 +19,7 @@ use crate::check::{first_error, InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[deadlines]`, every value in seconds of simulated time.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct DeadlinesConfig {
     /// Own-ship state (default 0.5).

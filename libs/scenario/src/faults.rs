@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// What a fault does to its process.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum FaultKind {
     /// SIGKILL once.
@@ -82,7 +82,7 @@ pub fn fault_process(name: &str) -> Option<ProcessRole> {
 }
 
 /// One `[[faults]]` entry.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FaultConfig {
     /// Simulated time of the fault \[s\].
@@ -187,7 +187,7 @@ impl FaultConfig {
 }
 
 /// How the supervisor restarts one role (`[supervision.restart.<role>]`).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct RestartPolicy {
     /// Restart at all (default true; false for the recorder).
@@ -238,7 +238,7 @@ impl RestartPolicy {
 }
 
 /// `[supervision]`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct SupervisionConfig {
     /// A process stopped or silent this long (simulated s) is hung: killed and restarted

@@ -18,7 +18,7 @@ use crate::check::{first_error, InvalidValue, Range};
 use serde::{Deserialize, Serialize};
 
 /// `[helm]`.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct HelmConfig {
     /// Age of the newest NMPC proposal beyond which it is stale \[s\] (default 1.0: two NMPC

@@ -248,5 +248,5 @@ pub mod qp;
 pub mod rk4;
 pub mod sim;
 pub mod solver;
-pub mod stress;
 pub mod stall;
+pub mod stress;
