@@ -73,6 +73,11 @@ pub struct Summary {
     /// The tracker's tracks against the true targets; absent without track lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingSummary>,
+    /// How the manoeuvres looked: the reference's continuity, the yaw, the turns in COLREG
+    /// encounters and per target when and how it was passed; absent without guidance
+    /// references in the run (files from before it was added, runs without guidance).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seamanship: Option<SeamanshipSummary>,
 }
 
 impl Summary {
@@ -162,6 +167,7 @@ impl Summary {
             observer: None,
             colregs: Vec::new(),
             tracking: None,
+            seamanship: None,
         }
     }
 
@@ -308,6 +314,51 @@ pub struct ColregSummary {
     pub turn: String,
     /// Realised closest approach to the target \[m\].
     pub cpa_m: Option<f64>,
+}
+
+/// The `seamanship` block (the recorder's `seamanship` module documents how each figure is
+/// measured).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeamanshipSummary {
+    /// Guidance references logged (one per guidance cycle).
+    pub guidance_cycles: usize,
+    /// Steps of the desired heading over 10 deg between two guidance cycles.
+    pub heading_ref_jumps: usize,
+    /// Largest rate of the desired heading between two guidance cycles \[deg/s\].
+    pub max_heading_ref_rate_dps: f64,
+    /// Root mean square of the own ship's true yaw rate up to the goal \[deg/s\].
+    pub yaw_rate_rms_dps: f64,
+    /// Give-way encounters (head-on, overtaking, crossing from starboard) whose first turn
+    /// was to port.
+    pub port_turns_in_give_way: usize,
+    /// Stand-on encounters (crossing from port, being overtaken) whose first turn was to
+    /// port.
+    pub port_turns_in_stand_on: usize,
+    /// Per scenario target, in scenario order.
+    pub targets: Vec<TargetSeamanship>,
+}
+
+/// How one target was met and passed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetSeamanship {
+    /// Scenario target id.
+    pub id: u32,
+    /// COLREG encounters guidance logged for it (a new one after the pair passed and opened
+    /// counts again).
+    pub encounters: usize,
+    /// Encounters beyond the first that began before the realised closest approach: the role
+    /// changed while the pair had not yet passed.
+    pub reclassifications: usize,
+    /// True range when the boat first acted for it \[m\]; `null` if it never acted.
+    pub action_range_m: Option<f64>,
+    /// True time to the closest approach under constant velocities at that moment \[s\];
+    /// `null` with `action_range_m` (or when the pair was at relative rest).
+    pub action_tcpa_s: Option<f64>,
+    /// How the pair passed at the realised closest approach: `ahead` or `astern` (the own
+    /// ship crossed ahead of or astern of the target's bow), else `<own side>-to-<target
+    /// side>` (`port-to-port`, `starboard-to-starboard`, `port-to-starboard`,
+    /// `starboard-to-port`); `null` without a closest approach.
+    pub passing_side: Option<String>,
 }
 
 /// The `tracking` block: the tracker's confirmed and coasting tracks against the true targets.

@@ -1,13 +1,14 @@
 //! Turns received samples into [`RunData`] for the summary and the plots (no IPC here).
 
 use crate::run_data::{
-    EncounterSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack, TrackFix,
+    EncounterSample, GuidanceSample, OwnSample, RefSample, RunData, TargetSample, TargetTrack,
+    TrackFix,
 };
 use fairway_runfiles::summary::ProcessHealth;
 use fairway_scenario::Scenario;
 use fairway_types::{
-    ColregStatus, ControlCommand, DisturbanceEstimate, Heartbeat, NmpcStatus, ProcessRole,
-    SampleHeader, TargetShips, TrackList, TrueDisturbance, VesselStateSample,
+    ColregStatus, ControlCommand, DisturbanceEstimate, GuidanceReference, Heartbeat, NmpcStatus,
+    ProcessRole, SampleHeader, TargetShips, TrackList, TrueDisturbance, VesselStateSample,
 };
 use std::collections::BTreeMap;
 
@@ -81,6 +82,16 @@ impl Collector {
             heading_des_rad: c.heading_ref_rad,
             surge_des_mps: c.surge_ref_mps,
             yaw_rate_des_radps: c.yaw_rate_ref_radps,
+        });
+    }
+
+    /// A guidance reference.
+    pub fn guidance(&mut self, h: &SampleHeader, g: &GuidanceReference) {
+        self.run.guidance.push(GuidanceSample {
+            t_s: h.sim_time_ns as f64 * NS,
+            heading_des_rad: g.heading_des_rad,
+            surge_des_mps: g.surge_des_mps,
+            mode: g.mode,
         });
     }
 

@@ -4,7 +4,8 @@
 //! percentile) is `fairway-runfiles`.
 //!
 //! Layers: [`run_data`] (plain collected data), [`metrics`] (the summary),
-//! [`controller_stats`] and [`tracking_stats`] (its `nmpc`, `observer` and `tracking` blocks),
+//! [`controller_stats`], [`tracking_stats`] and [`seamanship`] (its `nmpc`, `observer`,
+//! `tracking` and `seamanship` blocks),
 //! [`plots`], [`log`] (writing MCAP), [`collect`] (samples to run data) — none of them knows
 //! IPC — and [`ports`], the adapter to the bus, with the table of logged services.
 
@@ -15,4 +16,5 @@ pub mod metrics;
 pub mod plots;
 pub mod ports;
 pub mod run_data;
+pub mod seamanship;
 pub mod tracking_stats;

@@ -121,6 +121,8 @@ pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
         .collect();
 
     let min_target_distance_m = targets.iter().filter_map(|t| t.cpa_m).reduce(f64::min);
+    let colregs = colregs(run).0;
+    let seamanship = crate::seamanship::seamanship(run, time_to_goal_s, &colregs, &targets);
 
     Summary {
         scenario: run.scenario.clone(),
@@ -147,8 +149,9 @@ pub fn summarize(run: &RunData, th: &Thresholds, blocks: Blocks) -> Summary {
         processes: blocks.processes,
         nmpc: blocks.nmpc,
         observer: blocks.observer,
-        colregs: colregs(run).0,
+        colregs,
         tracking: blocks.tracking,
+        seamanship,
     }
 }
 

@@ -128,7 +128,7 @@ logged_services! {
     truth: VesselStateSample = TRUTH_OWNSHIP => own_truth;
     disturbance: TrueDisturbance = TRUTH_DISTURBANCE => true_disturbance;
     targets: TargetShips = TRUTH_TARGETS => targets;
-    guidance: GuidanceReference = GUIDANCE;
+    guidance: GuidanceReference = GUIDANCE => guidance;
     command: ControlCommand = CONTROL_COMMAND => command;
     baseline: ControlCommand = CONTROL_BASELINE;
     estimate: DisturbanceEstimate = DISTURBANCE => estimate;

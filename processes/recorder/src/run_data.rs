@@ -21,6 +21,19 @@ pub struct RefSample {
     pub yaw_rate_des_radps: f64,
 }
 
+/// One guidance reference (from `fairway/guidance`, one per guidance cycle).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GuidanceSample {
+    /// Simulation time \[s\].
+    pub t_s: f64,
+    /// Desired heading, clockwise from North \[rad\].
+    pub heading_des_rad: f64,
+    /// Desired surge \[m/s\].
+    pub surge_des_mps: f64,
+    /// `fairway_types::GuidanceMode` as `u32`.
+    pub mode: u32,
+}
+
 /// Everything recorded about one target ship.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TargetTrack {
@@ -81,6 +94,8 @@ pub struct RunData {
     pub own: Vec<OwnSample>,
     /// Guidance / controller references in time order; may be empty.
     pub refs: Vec<RefSample>,
+    /// Guidance's references in time order; may be empty.
+    pub guidance: Vec<GuidanceSample>,
     /// Target ships; may be empty.
     pub targets: Vec<TargetTrack>,
     /// Own path, `[north_m, east_m]`, including the start point; the last entry is the goal.
