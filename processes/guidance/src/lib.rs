@@ -57,9 +57,11 @@ pub mod ports;
 
 use colreg::{ClassifierLimits, ColregTracker, Kinematics, Role, Situation};
 use fairway_model::geometry::{cpa, wrap_pi};
+use fairway_scenario::GuidanceConfig;
 use serde::{Deserialize, Serialize};
 
-/// Guidance parameters (from the scenario's `[guidance]`).
+/// Guidance parameters (from the scenario's `[guidance]`, [`GuidanceParams::from_config`]; the
+/// defaults and the meaning of each are the config's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GuidanceParams {
     /// Repulsive coefficient eta (paper: 1).
@@ -94,25 +96,33 @@ pub struct GuidanceParams {
     pub slide_along_hazards: bool,
 }
 
+impl GuidanceParams {
+    /// The parameters of a scenario's `[guidance]`. The defaults are the config's
+    /// ([`GuidanceConfig::default`]), written once.
+    pub fn from_config(c: &GuidanceConfig) -> Self {
+        Self {
+            eta: c.eta,
+            d_safe_m: c.d_safe_m,
+            r_safety_m: c.r_safety_m,
+            gamma_rad: c.gamma_deg.to_radians(),
+            u_safety_fraction: c.u_safety_fraction,
+            r_grounding_m: c.r_grounding_m,
+            u_grounding_mps: c.u_grounding_mps,
+            colregs: c.colregs,
+            give_way_range_m: c.give_way_range_m,
+            stand_on_act_range_m: c.stand_on_act_range_m,
+            min_cpa_m: c.min_cpa_m,
+            colreg_range_m: c.colreg_range_m,
+            predict_targets: c.predict_targets,
+            prediction_horizon_s: c.prediction_horizon_s,
+            slide_along_hazards: c.slide_along_hazards,
+        }
+    }
+}
+
 impl Default for GuidanceParams {
     fn default() -> Self {
-        Self {
-            eta: 1.0,
-            d_safe_m: 2000.0,
-            r_safety_m: 400.0,
-            gamma_rad: std::f64::consts::FRAC_PI_4,
-            u_safety_fraction: 0.5,
-            r_grounding_m: 300.0,
-            u_grounding_mps: 3.0,
-            colregs: true,
-            give_way_range_m: 600.0,
-            stand_on_act_range_m: 350.0,
-            min_cpa_m: 100.0,
-            colreg_range_m: 1500.0,
-            predict_targets: true,
-            prediction_horizon_s: 30.0,
-            slide_along_hazards: true,
-        }
+        Self::from_config(&GuidanceConfig::default())
     }
 }
 
@@ -209,15 +219,39 @@ pub fn repulsive_force(q: [f64; 2], q_i: [f64; 2], eta: f64, d_safe_m: f64) -> [
     [k * d[0], k * d[1]]
 }
 
+/// What guidance keeps between steps about one track (forgotten once it is no longer
+/// tracked). The COLREG situation itself is latched in [`ColregTracker`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct TrackMemory {
+    /// Its closest approach is behind the pair (with [`PASSED_HYSTERESIS_S`]).
+    passed: bool,
+    /// The stand-on action for it, from the moment it began (rule 17(b)).
+    stand_on: Option<StandOnAction>,
+}
+
+/// A stand-on action under way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StandOnAction {
+    /// The course held when the action began \[rad\].
+    course_held_rad: f64,
+    /// The heading and speed chosen, once chosen (held while they still pass clear).
+    chosen: Option<Manoeuvre>,
+}
+
+/// A heading and a speed to sail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Manoeuvre {
+    heading_rad: f64,
+    surge_mps: f64,
+}
+
 /// The potential-field guidance with its COLREG latch and the side it rounds a hazard on.
 #[derive(Debug, Clone, Default)]
 pub struct Guidance {
     params: GuidanceParams,
     colregs: ColregTracker,
-    passed: std::collections::BTreeSet<u32>,
-    /// Stand-on targets the boat is acting on (rule 17(b)): the LOS course held when the
-    /// action began \[rad\] and the heading and speed chosen, once chosen.
-    stand_on_acting: std::collections::BTreeMap<u32, (f64, Option<(f64, f64)>)>,
+    /// Per track id.
+    memory: std::collections::BTreeMap<u32, TrackMemory>,
     /// +1 (clockwise) or -1 while sliding round a hazard the path leads into.
     slide_side: Option<f64>,
 }
@@ -237,13 +271,116 @@ fn signed_tcpa(rel: [f64; 2], v_rel: [f64; 2]) -> f64 {
     }
 }
 
+/// The inputs of one step that every sub-step reads.
+#[derive(Debug, Clone, Copy)]
+struct StepInput<'a> {
+    t_s: f64,
+    own: &'a OwnShip,
+    psi_los_rad: f64,
+    u_sp_mps: f64,
+}
+
+/// One track's constant-velocity prediction relative to the own ship.
+#[derive(Debug, Clone, Copy)]
+struct Prediction {
+    /// Target minus own position \[m\].
+    rel: [f64; 2],
+    /// Target minus own velocity \[m/s\].
+    v_rel: [f64; 2],
+    /// Present range \[m\].
+    range_m: f64,
+    /// Time to the closest approach, 0 once past \[s\].
+    tcpa_s: f64,
+    /// Distance at the closest approach \[m\].
+    dcpa_m: f64,
+}
+
+impl Prediction {
+    fn of(own: &OwnShip, t: &Track) -> Self {
+        let rel = [
+            t.position[0] - own.position[0],
+            t.position[1] - own.position[1],
+        ];
+        let v_rel = [
+            t.velocity[0] - own.velocity[0],
+            t.velocity[1] - own.velocity[1],
+        ];
+        let (tcpa_s, dcpa_m) = cpa(rel, v_rel);
+        Self {
+            rel,
+            v_rel,
+            range_m: rel[0].hypot(rel[1]),
+            tcpa_s,
+            dcpa_m,
+        }
+    }
+
+    /// The range at min(TCPA, `horizon_s`) \[m\].
+    fn range_within(&self, horizon_s: f64) -> f64 {
+        let tp = self.tcpa_s.min(horizon_s);
+        (self.rel[0] + self.v_rel[0] * tp).hypot(self.rel[1] + self.v_rel[1] * tp)
+    }
+}
+
+/// One track after classification and prediction: whether and how its field acts.
+#[derive(Debug, Clone, Copy)]
+struct Assessed {
+    track: Track,
+    prediction: Prediction,
+    situation: Option<Situation>,
+    /// Its field acts (not dropped by its role or by prediction).
+    active: bool,
+    /// The distance at which it takes the part of r_safety in the blend \[m\].
+    reach_m: f64,
+    /// The course held by the stand-on action for it, if one is under way \[rad\].
+    stand_on_course_rad: Option<f64>,
+}
+
+impl Assessed {
+    /// The range scaled so that `reach_m` plays the part of r_safety; infinite when the
+    /// field does not act.
+    fn blend_distance_m(&self, r_safety_m: f64) -> f64 {
+        if self.active {
+            self.prediction.range_m * r_safety_m / self.reach_m
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The sum of the fields and what is closest.
+#[derive(Debug, Clone, Copy)]
+struct Field {
+    force: [f64; 2],
+    /// Index (into the assessed tracks) of the closest acting track by blend distance.
+    closest: Option<usize>,
+    /// Its blend distance \[m\] (infinite without one).
+    closest_blend_m: f64,
+    /// The closest grounding point's distance \[m\] (infinite without one).
+    ground_m: f64,
+}
+
+impl Field {
+    fn magnitude(&self) -> f64 {
+        self.force[0].hypot(self.force[1])
+    }
+
+    /// The field's direction alpha \[rad\].
+    fn alpha(&self) -> f64 {
+        self.force[1].atan2(self.force[0])
+    }
+}
+
+fn finite(v: [f64; 2]) -> bool {
+    v[0].is_finite() && v[1].is_finite()
+}
+
 impl Guidance {
     /// A guidance with `params`.
     pub fn new(params: GuidanceParams) -> Self {
         Self {
             params,
-            passed: Default::default(),
-            stand_on_acting: Default::default(),
+            memory: Default::default(),
             colregs: ColregTracker::new(
                 ClassifierLimits::default(),
                 params.colreg_range_m,
@@ -262,7 +399,9 @@ impl Guidance {
     /// (the closest points of nearby hazards, any order) give the reference.
     ///
     /// Every grounding point within `d_safe` repels; the closest decides the anti-grounding
-    /// blend. Non-finite tracks or points are ignored.
+    /// blend. Non-finite tracks or points are ignored. The steps, in order: classify and
+    /// predict every track ([`Self::assess`]), sum the fields ([`Self::field`]), choose the
+    /// mode ([`Self::choose_mode`]) and shape the reference ([`Self::shape`]).
     pub fn step(
         &mut self,
         t_s: f64,
@@ -272,250 +411,315 @@ impl Guidance {
         tracks: &[Track],
         grounding_points: &[[f64; 2]],
     ) -> GuidanceOutput {
-        let p = self.params;
-        let q = own.position;
-        let own_k = kinematics(own.position, own.velocity);
-        let mut force = [0.0; 2];
-        // The closest active track, by blend distance (scaled so a give-way target's longer
-        // reach plays the part of r_safety), and its true distance.
-        let mut closest_track = f64::INFINITY;
-        let mut closest_track_true = f64::INFINITY;
-        let mut closest_situation = None;
-        let mut encounters = Vec::with_capacity(tracks.len());
-        // Blend distance of each encounter's field, infinite when it does not act.
-        let mut scaled_of = Vec::with_capacity(tracks.len());
-        let finite = |v: [f64; 2]| v[0].is_finite() && v[1].is_finite();
-        let tracks = tracks
-            .iter()
-            .filter(|t| finite(t.position) && finite(t.velocity));
-        self.colregs.retain(|id| tracks.clone().any(|t| t.id == id));
-        self.passed.retain(|id| tracks.clone().any(|t| t.id == *id));
-        self.stand_on_acting
-            .retain(|id, _| tracks.clone().any(|t| t.id == *id));
-        // The stand-on action of the closest acting track, if it is one: the course held when
-        // it began, the relative position and the target's velocity.
-        let mut closest_stand_on = None;
-        for t in tracks {
-            let rel = [t.position[0] - q[0], t.position[1] - q[1]];
-            let v_rel = [
-                t.velocity[0] - own.velocity[0],
-                t.velocity[1] - own.velocity[1],
-            ];
-            let (tcpa_s, dcpa_m) = cpa(rel, v_rel);
-            let range = rel[0].hypot(rel[1]);
-            // With predictions, a track acts only if the pair will come within its reach at
-            // min(TCPA, horizon) under constant velocities: a target that will pass wide
-            // exerts no field and causes no manoeuvre. How hard the boat reacts stays the
-            // paper's: it depends on the present range.
-            let predicted_range = {
-                let tp = tcpa_s.min(p.prediction_horizon_s);
-                (rel[0] + v_rel[0] * tp).hypot(rel[1] + v_rel[1] * tp)
-            };
-            // With predictions on, a target whose closest approach is behind us (opening) is no
-            // longer a threat: its field would only push the boat about after the pass. The
-            // hysteresis keeps the boat's own manoeuvres from switching it back on and off.
-            let was_passed = self.passed.contains(&t.id);
-            let passed = p.predict_targets
-                && if was_passed {
-                    tcpa_s < PASSED_HYSTERESIS_S
-                } else {
-                    tcpa_s <= 0.0
-                };
-            if passed {
-                self.passed.insert(t.id);
-            } else {
-                self.passed.remove(&t.id);
-            }
-            let mut active = !passed;
-            let mut reach = p.r_safety_m;
-            let mut situation = None;
-            let mut stand_on = None;
-            if p.colregs {
-                let target_k = kinematics(t.position, t.velocity);
-                if let Some(e) = self.colregs.update(t_s, t.id, &own_k, &target_k) {
-                    situation = Some(e.situation);
-                    match e.situation.role() {
-                        Role::StandOn => {
-                            // Rule 17(b): once it must act, it acts as decisively as a give-way
-                            // ship would, and keeps acting until resuming the path is safe.
-                            reach = p.give_way_range_m.max(p.r_safety_m);
-                            let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
-                            match self.stand_on_acting.get(&t.id).map(|a| a.0) {
-                                Some(base)
-                                    if range <= reach
-                                        && !path_is_clear(
-                                            rel,
-                                            t.velocity,
-                                            psi_los_rad,
-                                            u_sp_mps,
-                                            clearance,
-                                        ) =>
-                                {
-                                    active = true;
-                                    stand_on = Some(base);
-                                }
-                                Some(_) => {
-                                    self.stand_on_acting.remove(&t.id);
-                                    active = false;
-                                }
-                                None => {
-                                    active &=
-                                        range <= p.stand_on_act_range_m && dcpa_m < p.min_cpa_m;
-                                    if active {
-                                        self.stand_on_acting.insert(t.id, (psi_los_rad, None));
-                                        stand_on = Some(psi_los_rad);
-                                    }
-                                }
-                            }
-                        }
-                        Role::GiveWay => reach = p.give_way_range_m.max(p.r_safety_m),
-                    }
-                }
-            }
-            if p.predict_targets && predicted_range > reach && stand_on.is_none() {
-                active = false;
-            }
-            encounters.push(EncounterStatus {
-                track_id: t.id,
-                mmsi: t.mmsi,
-                situation,
-                acting: false,
-                range_m: range,
-                dcpa_m,
-                tcpa_s: signed_tcpa(rel, v_rel),
-            });
-            // Scale the distance so that `reach` plays the part of r_safety in the blend.
-            let scaled = range * p.r_safety_m / reach;
-            scaled_of.push(if active { scaled } else { f64::INFINITY });
-            if !active {
-                continue;
-            }
-            let f = repulsive_force(q, t.position, p.eta, p.d_safe_m);
-            force[0] += f[0];
-            force[1] += f[1];
-            if scaled < closest_track {
-                closest_track = scaled;
-                closest_track_true = range;
-                closest_situation = situation;
-                closest_stand_on = stand_on.map(|base| (t.id, base, rel, t.velocity));
-            }
-        }
-        let mut d_ground = f64::INFINITY;
-        for g in grounding_points.iter().filter(|g| finite(**g)) {
-            let f = repulsive_force(q, *g, p.eta, p.d_safe_m);
-            force[0] += f[0];
-            force[1] += f[1];
-            d_ground = d_ground.min((q[0] - g[0]).hypot(q[1] - g[1]));
-        }
-        let magnitude = force[0].hypot(force[1]);
-        let alpha = force[1].atan2(force[0]);
-        let unit = repulsive_force([p.r_safety_m, 0.0], [0.0; 2], p.eta, p.d_safe_m)[0];
-        let weight_mu = if unit > 0.0 {
-            (magnitude / unit).min(1.0)
-        } else {
-            0.0
+        let input = StepInput {
+            t_s,
+            own,
+            psi_los_rad,
+            u_sp_mps,
         };
-        let blend = |target: f64, w: f64| wrap_pi(psi_los_rad + w * wrap_pi(target - psi_los_rad));
-        let mut slide_side = None;
-        let (heading_des_rad, surge_des_mps, d_min_m, mode) =
-            if closest_track <= d_ground && closest_track <= p.r_safety_m && magnitude > 0.0 {
-                let w = 1.0 - closest_track / p.r_safety_m;
-                // Overtaking, slowing down would only keep the boat beside the target longer.
-                let u_safety = if closest_situation == Some(Situation::Overtaking) {
-                    u_sp_mps
-                } else {
-                    p.u_safety_fraction * u_sp_mps
-                };
-                if let Some((id, base, rel, v_target)) = closest_stand_on {
-                    // Rule 17(b)/(c): the action that best aids avoiding collision, a turn
-                    // to starboard and a speed held in full (see `stand_on_action`). A ship
-                    // crossing from port may be let past ahead by slowing down, and must pass
-                    // soon, so that the boat does not run beside it at its own speed. From a
-                    // ship overtaking from astern the boat keeps its speed: slower, it would
-                    // open the range across the target's track more slowly.
-                    let (speeds, max_tcpa_s) =
-                        if closest_situation == Some(Situation::CrossingStandOn) {
-                            (
-                                STAND_ON_SPEED_FRACTIONS.map(|f| f * u_sp_mps),
-                                STAND_ON_MAX_TCPA_S,
-                            )
-                        } else {
-                            ([u_sp_mps; 4], f64::INFINITY)
-                        };
-                    let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
-                    // The action chosen is held while it still passes at min_cpa_m: chosen
-                    // afresh each step, noise on the track flips it between a slowdown and a
-                    // turn.
-                    let held = self
-                        .stand_on_acting
-                        .get(&id)
-                        .and_then(|a| a.1)
-                        .filter(|&(h, u)| {
-                            let (tcpa, dcpa, v_rel) = cpa_on_heading(rel, v_target, h, u);
-                            dcpa >= p.min_cpa_m
-                                && v_rel >= colreg::MIN_CLOSING_SPEED_MPS
-                                && tcpa <= max_tcpa_s
-                        });
-                    let (heading, u) = held.unwrap_or_else(|| {
-                        stand_on_action(base, rel, v_target, &speeds, clearance, max_tcpa_s)
-                    });
-                    if let Some(a) = self.stand_on_acting.get_mut(&id) {
-                        a.1 = Some((heading, u));
-                    }
-                    (heading, u, closest_track_true, Mode::CollisionAvoidance)
-                } else {
-                    let mut turn = wrap_pi(alpha - p.gamma_rad - psi_los_rad);
-                    if closest_situation.map(Situation::role) == Some(Role::GiveWay)
-                        && turn < -std::f64::consts::FRAC_PI_2
-                    {
-                        // Starboard instead of a large turn to port (see the crate docs).
-                        turn += std::f64::consts::TAU;
-                    }
-                    (
-                        wrap_pi(psi_los_rad + w * turn),
-                        (1.0 - w) * u_sp_mps + w * u_safety,
-                        closest_track_true,
-                        Mode::CollisionAvoidance,
-                    )
-                }
-            } else if d_ground < closest_track && d_ground <= p.r_grounding_m && magnitude > 0.0 {
-                let w = 1.0 - d_ground / p.r_grounding_m;
-                let heading = if p.slide_along_hazards {
-                    let (h, side) =
-                        slide_heading(alpha, psi_los_rad, p.gamma_rad, w, self.slide_side);
-                    slide_side = side;
-                    h
-                } else {
-                    blend(alpha, w)
-                };
-                (
-                    heading,
-                    (1.0 - w) * u_sp_mps + w * p.u_grounding_mps.min(u_sp_mps),
-                    d_ground,
-                    Mode::AntiGrounding,
-                )
-            } else {
-                (
-                    wrap_pi(psi_los_rad),
-                    u_sp_mps,
-                    closest_track_true.min(d_ground),
-                    Mode::PathFollowing,
-                )
-            };
-        self.slide_side = slide_side;
-        if mode == Mode::CollisionAvoidance {
-            for (e, scaled) in encounters.iter_mut().zip(&scaled_of) {
-                e.acting = *scaled <= p.r_safety_m;
-            }
-        }
+        let tracks: Vec<Track> = tracks
+            .iter()
+            .filter(|t| finite(t.position) && finite(t.velocity))
+            .copied()
+            .collect();
+        self.colregs.retain(|id| tracks.iter().any(|t| t.id == id));
+        self.memory
+            .retain(|id, _| tracks.iter().any(|t| t.id == *id));
+        let assessed: Vec<Assessed> = tracks.iter().map(|t| self.assess(&input, t)).collect();
+        let field = self.field(own.position, &assessed, grounding_points);
+        let mode = self.choose_mode(&field);
+        let (heading_des_rad, surge_des_mps, d_min_m) = self.shape(&input, mode, &field, &assessed);
+        let r_safety = self.params.r_safety_m;
+        let encounters = assessed
+            .iter()
+            .map(|a| EncounterStatus {
+                track_id: a.track.id,
+                mmsi: a.track.mmsi,
+                situation: a.situation,
+                acting: mode == Mode::CollisionAvoidance
+                    && a.blend_distance_m(r_safety) <= r_safety,
+                range_m: a.prediction.range_m,
+                dcpa_m: a.prediction.dcpa_m,
+                tcpa_s: signed_tcpa(a.prediction.rel, a.prediction.v_rel),
+            })
+            .collect();
         GuidanceOutput {
             heading_des_rad,
             surge_des_mps,
-            weight_mu,
+            weight_mu: self.weight_mu(&field),
             d_min_m,
             mode,
             encounters,
         }
+    }
+
+    /// Classifies and predicts one track: its latched situation, whether it has passed, and
+    /// whether its field acts and from which reach.
+    ///
+    /// With predictions, a track acts only if the pair will come within its reach at
+    /// min(TCPA, horizon) under constant velocities: a target that will pass wide exerts no
+    /// field and causes no manoeuvre. How hard the boat reacts stays the paper's: it depends
+    /// on the present range.
+    fn assess(&mut self, input: &StepInput, t: &Track) -> Assessed {
+        let p = self.params;
+        let prediction = Prediction::of(input.own, t);
+        let passed = self.update_passed(t.id, &prediction);
+        let mut a = Assessed {
+            track: *t,
+            prediction,
+            situation: None,
+            active: !passed,
+            reach_m: p.r_safety_m,
+            stand_on_course_rad: None,
+        };
+        if p.colregs {
+            let own_k = kinematics(input.own.position, input.own.velocity);
+            let target_k = kinematics(t.position, t.velocity);
+            if let Some(e) = self.colregs.update(input.t_s, t.id, &own_k, &target_k) {
+                a.situation = Some(e.situation);
+                a.reach_m = p.give_way_range_m.max(p.r_safety_m);
+                if e.situation.role() == Role::StandOn {
+                    self.stand_on_latch(input, &mut a);
+                }
+            }
+        }
+        if p.predict_targets
+            && prediction.range_within(p.prediction_horizon_s) > a.reach_m
+            && a.stand_on_course_rad.is_none()
+        {
+            a.active = false;
+        }
+        a
+    }
+
+    /// With predictions on, a target whose closest approach is behind us (opening) is no
+    /// longer a threat: its field would only push the boat about after the pass. The
+    /// hysteresis keeps the boat's own manoeuvres from switching it back on and off.
+    fn update_passed(&mut self, id: u32, prediction: &Prediction) -> bool {
+        let predict = self.params.predict_targets;
+        let memory = self.memory.entry(id).or_default();
+        memory.passed = predict
+            && if memory.passed {
+                prediction.tcpa_s < PASSED_HYSTERESIS_S
+            } else {
+                prediction.tcpa_s <= 0.0
+            };
+        memory.passed
+    }
+
+    /// Rule 17: a stand-on target exerts no field until it must be acted on (within
+    /// `stand_on_act_range_m` on a predicted CPA below `min_cpa_m`); then the boat acts as
+    /// decisively as a give-way ship would, and keeps acting until resuming the path is safe.
+    fn stand_on_latch(&mut self, input: &StepInput, a: &mut Assessed) {
+        let p = self.params;
+        let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
+        let memory = self.memory.entry(a.track.id).or_default();
+        let pr = &a.prediction;
+        match memory.stand_on.map(|s| s.course_held_rad) {
+            Some(held)
+                if pr.range_m <= a.reach_m
+                    && !path_is_clear(
+                        pr.rel,
+                        a.track.velocity,
+                        input.psi_los_rad,
+                        input.u_sp_mps,
+                        clearance,
+                    ) =>
+            {
+                a.active = true;
+                a.stand_on_course_rad = Some(held);
+            }
+            Some(_) => {
+                memory.stand_on = None;
+                a.active = false;
+            }
+            None => {
+                a.active &= pr.range_m <= p.stand_on_act_range_m && pr.dcpa_m < p.min_cpa_m;
+                if a.active {
+                    memory.stand_on = Some(StandOnAction {
+                        course_held_rad: input.psi_los_rad,
+                        chosen: None,
+                    });
+                    a.stand_on_course_rad = Some(input.psi_los_rad);
+                }
+            }
+        }
+    }
+
+    /// Sums the fields of the acting tracks and of every grounding point, and finds the
+    /// closest of each.
+    fn field(&self, q: [f64; 2], assessed: &[Assessed], grounding_points: &[[f64; 2]]) -> Field {
+        let p = self.params;
+        let mut f = Field {
+            force: [0.0; 2],
+            closest: None,
+            closest_blend_m: f64::INFINITY,
+            ground_m: f64::INFINITY,
+        };
+        for (i, a) in assessed.iter().enumerate().filter(|(_, a)| a.active) {
+            let fi = repulsive_force(q, a.track.position, p.eta, p.d_safe_m);
+            f.force[0] += fi[0];
+            f.force[1] += fi[1];
+            let blend = a.blend_distance_m(p.r_safety_m);
+            if blend < f.closest_blend_m {
+                f.closest_blend_m = blend;
+                f.closest = Some(i);
+            }
+        }
+        for g in grounding_points.iter().filter(|g| finite(**g)) {
+            let fi = repulsive_force(q, *g, p.eta, p.d_safe_m);
+            f.force[0] += fi[0];
+            f.force[1] += fi[1];
+            f.ground_m = f.ground_m.min((q[0] - g[0]).hypot(q[1] - g[1]));
+        }
+        f
+    }
+
+    /// `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, in \[0, 1\].
+    fn weight_mu(&self, field: &Field) -> f64 {
+        let p = self.params;
+        let unit = repulsive_force([p.r_safety_m, 0.0], [0.0; 2], p.eta, p.d_safe_m)[0];
+        if unit > 0.0 {
+            (field.magnitude() / unit).min(1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// The closest of them decides: a track within `r_safety` (by blend distance) and no
+    /// nearer than the closest hazard, else a hazard within `r_grounding`, else the path.
+    fn choose_mode(&self, field: &Field) -> Mode {
+        let p = self.params;
+        let pushed = field.magnitude() > 0.0;
+        if field.closest_blend_m <= field.ground_m
+            && field.closest_blend_m <= p.r_safety_m
+            && pushed
+        {
+            Mode::CollisionAvoidance
+        } else if field.ground_m < field.closest_blend_m
+            && field.ground_m <= p.r_grounding_m
+            && pushed
+        {
+            Mode::AntiGrounding
+        } else {
+            Mode::PathFollowing
+        }
+    }
+
+    /// The heading and speed of `mode` and the distance to what decided it.
+    fn shape(
+        &mut self,
+        input: &StepInput,
+        mode: Mode,
+        field: &Field,
+        assessed: &[Assessed],
+    ) -> (f64, f64, f64) {
+        let closest = field.closest.map(|i| &assessed[i]);
+        let closest_range = closest.map_or(f64::INFINITY, |a| a.prediction.range_m);
+        let mut slide_side = None;
+        let out = match (mode, closest) {
+            (Mode::CollisionAvoidance, Some(a)) => {
+                let (h, u) = match a.stand_on_course_rad {
+                    Some(held) => self.stand_on_reference(input, a, held),
+                    None => self.avoidance_reference(input, field, a),
+                };
+                (h, u, closest_range)
+            }
+            (Mode::AntiGrounding, _) => {
+                let (h, u, side) = self.grounding_reference(input, field);
+                slide_side = side;
+                (h, u, field.ground_m)
+            }
+            _ => (
+                wrap_pi(input.psi_los_rad),
+                input.u_sp_mps,
+                closest_range.min(field.ground_m),
+            ),
+        };
+        self.slide_side = slide_side;
+        out
+    }
+
+    /// The paper's blend towards the field tilted by gamma, turned the long way round to
+    /// starboard instead of far to port for a ship the boat gives way to (see the crate docs).
+    /// Overtaking, the boat keeps its speed plan: slowing down would only keep it beside the
+    /// target longer.
+    fn avoidance_reference(&self, input: &StepInput, field: &Field, a: &Assessed) -> (f64, f64) {
+        let p = self.params;
+        let w = 1.0 - field.closest_blend_m / p.r_safety_m;
+        let u_safety = if a.situation == Some(Situation::Overtaking) {
+            input.u_sp_mps
+        } else {
+            p.u_safety_fraction * input.u_sp_mps
+        };
+        let mut turn = wrap_pi(field.alpha() - p.gamma_rad - input.psi_los_rad);
+        if a.situation.map(Situation::role) == Some(Role::GiveWay)
+            && turn < -std::f64::consts::FRAC_PI_2
+        {
+            turn += std::f64::consts::TAU;
+        }
+        (
+            wrap_pi(input.psi_los_rad + w * turn),
+            (1.0 - w) * input.u_sp_mps + w * u_safety,
+        )
+    }
+
+    /// Rule 17(b)/(c): the action that best aids avoiding collision, a turn to starboard and a
+    /// speed held in full (see [`stand_on_action`]). A ship crossing from port may be let past
+    /// ahead by slowing down, and must pass soon, so that the boat does not run beside it at
+    /// its own speed. From a ship overtaking from astern the boat keeps its speed: slower, it
+    /// would open the range across the target's track more slowly. The action chosen is held
+    /// while it still passes at `min_cpa_m`: chosen afresh each step, noise on the track flips
+    /// it between a slowdown and a turn.
+    fn stand_on_reference(&mut self, input: &StepInput, a: &Assessed, held: f64) -> (f64, f64) {
+        let p = self.params;
+        let u_sp = input.u_sp_mps;
+        let (speeds, max_tcpa_s) = if a.situation == Some(Situation::CrossingStandOn) {
+            (
+                STAND_ON_SPEED_FRACTIONS.map(|f| f * u_sp),
+                STAND_ON_MAX_TCPA_S,
+            )
+        } else {
+            ([u_sp; 4], f64::INFINITY)
+        };
+        let clearance = STAND_ON_CLEARANCE * p.min_cpa_m;
+        let (rel, v_target) = (a.prediction.rel, a.track.velocity);
+        let memory = self.memory.entry(a.track.id).or_default();
+        let still_good = memory.stand_on.and_then(|s| s.chosen).filter(|m| {
+            let (tcpa, dcpa, v_rel) = cpa_on_heading(rel, v_target, m.heading_rad, m.surge_mps);
+            dcpa >= p.min_cpa_m && v_rel >= colreg::MIN_CLOSING_SPEED_MPS && tcpa <= max_tcpa_s
+        });
+        let m = still_good.unwrap_or_else(|| {
+            let (heading_rad, surge_mps) =
+                stand_on_action(held, rel, v_target, &speeds, clearance, max_tcpa_s);
+            Manoeuvre {
+                heading_rad,
+                surge_mps,
+            }
+        });
+        if let Some(s) = memory.stand_on.as_mut() {
+            s.chosen = Some(m);
+        }
+        (m.heading_rad, m.surge_mps)
+    }
+
+    /// Near a hazard: the blend towards the field, sliding along it when the path leads into
+    /// it ([`slide_heading`]), and the slowdown towards u_grounding. Returns the side latched.
+    fn grounding_reference(&self, input: &StepInput, field: &Field) -> (f64, f64, Option<f64>) {
+        let p = self.params;
+        let (psi_los, u_sp) = (input.psi_los_rad, input.u_sp_mps);
+        let w = 1.0 - field.ground_m / p.r_grounding_m;
+        let alpha = field.alpha();
+        let (heading, side) = if p.slide_along_hazards {
+            slide_heading(alpha, psi_los, p.gamma_rad, w, self.slide_side)
+        } else {
+            (wrap_pi(psi_los + w * wrap_pi(alpha - psi_los)), None)
+        };
+        (
+            heading,
+            (1.0 - w) * u_sp + w * p.u_grounding_mps.min(u_sp),
+            side,
+        )
     }
 }
 

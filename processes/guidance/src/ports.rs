@@ -15,7 +15,7 @@ use crate::{EncounterStatus, Guidance, GuidanceParams, Mode, OwnShip, Track};
 use fairway_model::geometry::rotate_body_to_ned;
 use fairway_model::los::LosGuidance;
 use fairway_model::schedule::RateGrid;
-use fairway_scenario::{convert, ClockMode, GuidanceConfig, Scenario};
+use fairway_scenario::{convert, ClockMode, Scenario};
 use fairway_transport::driver::{Pace, PeriodicDriver};
 use fairway_transport::health::HealthReporter;
 use fairway_transport::{Bus, BusError, Pub, Stamp, Sub};
@@ -25,27 +25,6 @@ use fairway_types::{
     VesselStateSample, MAX_TRACKS,
 };
 use std::sync::atomic::AtomicBool;
-
-/// Guidance parameters of a scenario's `[guidance]`.
-pub fn params(c: &GuidanceConfig) -> GuidanceParams {
-    GuidanceParams {
-        eta: c.eta,
-        d_safe_m: c.d_safe_m,
-        r_safety_m: c.r_safety_m,
-        gamma_rad: c.gamma_deg.to_radians(),
-        u_safety_fraction: c.u_safety_fraction,
-        r_grounding_m: c.r_grounding_m,
-        u_grounding_mps: c.u_grounding_mps,
-        colregs: c.colregs,
-        give_way_range_m: c.give_way_range_m,
-        stand_on_act_range_m: c.stand_on_act_range_m,
-        min_cpa_m: c.min_cpa_m,
-        colreg_range_m: c.colreg_range_m,
-        predict_targets: c.predict_targets,
-        prediction_horizon_s: c.prediction_horizon_s,
-        slide_along_hazards: c.slide_along_hazards,
-    }
-}
 
 /// The tracks guidance acts on from a tracker's list: confirmed and coasting ones (a tentative
 /// track is not yet a ship). Returns them and the number of entries skipped as malformed
@@ -147,7 +126,7 @@ impl GuidanceNode {
     pub fn new(scenario: &Scenario) -> Result<Self, GuidanceBuildError> {
         let (_, los) = convert::own_ship(scenario)?;
         Ok(Self {
-            guidance: Guidance::new(params(&scenario.guidance)),
+            guidance: Guidance::new(GuidanceParams::from_config(&scenario.guidance)),
             los,
             schedule: RateGrid::from_rate_hz(scenario.guidance.rate_hz),
         })
