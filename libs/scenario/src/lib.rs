@@ -430,8 +430,37 @@ pub struct GuidanceConfig {
     pub stand_on_act_range_m: f64,
     /// ... and on a predicted CPA below this \[m\] (default 100).
     pub min_cpa_m: f64,
-    /// Targets are classified within this range \[m\] (default 1500).
+    /// Targets are classified within this range \[m\] (default 2000, the radar's range: a
+    /// head-on pair closing at 14 m/s is then 140 s from its closest approach).
     pub colreg_range_m: f64,
+    /// An encounter's role stays latched until the pair has passed and opened beyond this
+    /// \[m\] (default 600); a new encounter with the same ship is a new one.
+    pub role_release_m: f64,
+    /// COLREG manoeuvres (beyond the paper; `false` = a give-way target's field acts from
+    /// `give_way_range_m` as before): the boat gives way with a planned, readily apparent
+    /// starboard action early, from the predicted CPA and TCPA, and overtakes at a lateral
+    /// offset; the fields stay in charge in close quarters and near hazards.
+    pub colreg_manoeuvres: bool,
+    /// A give-way action aims to pass at this CPA, and a ship whose predicted CPA on the path
+    /// is this or more gets none \[m\] (default 200); also the overtaking offset.
+    pub pass_cpa_m: f64,
+    /// A give-way action begins once the predicted TCPA on the path is at most this \[s\]
+    /// (default 150).
+    pub give_way_tcpa_s: f64,
+    /// Smallest course change of a give-way action, readily apparent (rule 8) \[deg\]
+    /// (default 30).
+    pub min_turn_deg: f64,
+    /// Overtaking, the boat returns to its path once this far ahead of the target \[m\]
+    /// (default 200).
+    pub overtake_clear_ahead_m: f64,
+    /// Largest rate of the heading reference \[deg/s\] (default 10, two thirds of the
+    /// boat's 15 deg/s yaw-rate bound).
+    pub heading_rate_max_dps: f64,
+    /// Largest rate of the surge reference \[m/s^2\] (default 0.5, a third of what the
+    /// thruster gives at 7 m/s).
+    pub surge_rate_max_mps2: f64,
+    /// At the goal the boat moves off from a target at up to this speed \[m/s\] (default 3).
+    pub loiter_speed_mps: f64,
     /// Constant-velocity target prediction (beyond the paper; `false` = present positions).
     pub predict_targets: bool,
     /// Horizon of the predictions \[s\] (default 30, the NMPC's).
@@ -456,7 +485,16 @@ impl Default for GuidanceConfig {
             give_way_range_m: 600.0,
             stand_on_act_range_m: 350.0,
             min_cpa_m: 100.0,
-            colreg_range_m: 1500.0,
+            colreg_range_m: 2000.0,
+            role_release_m: 600.0,
+            colreg_manoeuvres: true,
+            pass_cpa_m: 200.0,
+            give_way_tcpa_s: 150.0,
+            min_turn_deg: 30.0,
+            overtake_clear_ahead_m: 200.0,
+            heading_rate_max_dps: 10.0,
+            surge_rate_max_mps2: 0.5,
+            loiter_speed_mps: 3.0,
             predict_targets: true,
             prediction_horizon_s: 30.0,
             slide_along_hazards: true,
@@ -508,7 +546,27 @@ impl GuidanceConfig {
             .check("min_cpa_m", self.min_cpa_m)?;
         Range::at_least(0.0)
             .at_most(3600.0)
-            .check("prediction_horizon_s", self.prediction_horizon_s)
+            .check("prediction_horizon_s", self.prediction_horizon_s)?;
+        Range::at_least(self.min_cpa_m)
+            .at_most(1e4)
+            .check("pass_cpa_m", self.pass_cpa_m)
+            .map_err(|e| e.because("at least min_cpa_m"))?;
+        Range::at_least(0.0)
+            .at_most(3600.0)
+            .check("give_way_tcpa_s", self.give_way_tcpa_s)?;
+        Range::at_least(0.0)
+            .at_most(90.0)
+            .check("min_turn_deg", self.min_turn_deg)?;
+        let length = Range::at_least(0.0).at_most(1e5);
+        length.check("role_release_m", self.role_release_m)?;
+        length.check("overtake_clear_ahead_m", self.overtake_clear_ahead_m)?;
+        Range::above(0.0)
+            .at_most(180.0)
+            .check("heading_rate_max_dps", self.heading_rate_max_dps)?;
+        Range::above(0.0)
+            .at_most(10.0)
+            .check("surge_rate_max_mps2", self.surge_rate_max_mps2)?;
+        speed().check("loiter_speed_mps", self.loiter_speed_mps)
     }
 }
 

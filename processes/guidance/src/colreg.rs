@@ -134,17 +134,22 @@ pub const MIN_CLOSING_SPEED_MPS: f64 = 1.0;
 
 /// Latches one situation per target from the moment it comes within `range_m`, closing at at
 /// least [`MIN_CLOSING_SPEED_MPS`], until the pair has passed (closest approach behind them)
-/// and opened beyond `release_m`.
+/// and opened to `release_m` beyond the closest range seen in the encounter. Opening only by
+/// that much beyond the closest range, not beyond `release_m` from the own ship: a give-way
+/// turn for another ship opens the range for a while, and the situation released then was
+/// classified afresh (and differently) once the boat turned back.
 #[derive(Debug, Clone, Default)]
 pub struct ColregTracker {
-    encounters: BTreeMap<u32, Encounter>,
+    /// The encounter and the closest range seen in it \[m\].
+    encounters: BTreeMap<u32, (Encounter, f64)>,
     limits: ClassifierLimits,
     range_m: f64,
     release_m: f64,
 }
 
 impl ColregTracker {
-    /// A tracker classifying within `range_m` and releasing beyond `release_m` once passed.
+    /// A tracker classifying within `range_m` and releasing, once passed, when the range has
+    /// opened `release_m` beyond the closest seen.
     pub fn new(limits: ClassifierLimits, range_m: f64, release_m: f64) -> Self {
         Self {
             encounters: BTreeMap::new(),
@@ -175,18 +180,21 @@ impl ColregTracker {
         let (tcpa_s, _) = cpa(rel, v_rel);
         let passed = tcpa_s <= 0.0;
         let closing_mps = -(rel[0] * v_rel[0] + rel[1] * v_rel[1]) / dist.max(1e-9);
-        match self.encounters.get(&id) {
-            Some(_) if passed && dist > release_m => {
+        match self.encounters.get_mut(&id) {
+            Some((_, closest)) if passed && dist > *closest + release_m => {
                 self.encounters.remove(&id);
                 None
             }
-            Some(e) => Some(*e),
+            Some((e, closest)) => {
+                *closest = closest.min(dist);
+                Some(*e)
+            }
             None if dist <= range_m && !passed && closing_mps >= MIN_CLOSING_SPEED_MPS => {
                 let e = Encounter {
                     situation: classify(own, target, &self.limits),
                     since_s: t_s,
                 };
-                self.encounters.insert(id, e);
+                self.encounters.insert(id, (e, dist));
                 Some(e)
             }
             None => None,
@@ -259,6 +267,14 @@ mod tests {
             tracker.update(2.0, 1, &turned, &ahead).unwrap().situation,
             Situation::CrossingGiveWay
         );
+        // Opening for a while (turned away for another ship), but not by 300 m beyond the
+        // closest range seen (304 m): still latched.
+        let away = Kinematics {
+            course_rad: 150f64.to_radians(),
+            ..os
+        };
+        let aside = ship(450.0, 200.0, 270.0, 7.0);
+        assert!(tracker.update(2.5, 1, &away, &aside).is_some());
         // Passed and opened: released.
         let behind = ship(-500.0, -400.0, 270.0, 7.0);
         assert!(tracker.update(3.0, 1, &os, &behind).is_none());

@@ -53,11 +53,16 @@
 //!   passed. How hard the boat reacts stays the paper's, from the present range.
 
 pub mod colreg;
+pub mod manoeuvre;
 pub mod ports;
 
 use colreg::{ClassifierLimits, ColregTracker, Kinematics, Role, Situation};
 use fairway_model::geometry::{cpa, wrap_pi};
 use fairway_scenario::GuidanceConfig;
+use manoeuvre::{
+    offset_from_target, overtake_heading, plan_give_way, Constraint, GiveWayPlan, Hazards,
+    Manoeuvre, RateLimiter,
+};
 use serde::{Deserialize, Serialize};
 
 /// Guidance parameters (from the scenario's `[guidance]`, [`GuidanceParams::from_config`]; the
@@ -94,6 +99,24 @@ pub struct GuidanceParams {
     pub prediction_horizon_s: f64,
     /// Near a hazard, slide along it instead of heading straight away from it.
     pub slide_along_hazards: bool,
+    /// Roles stay latched until the pair has passed and opened beyond this \[m\].
+    pub role_release_m: f64,
+    /// Planned COLREG manoeuvres for the ships the boat gives way to ([`manoeuvre`]).
+    pub colreg_manoeuvres: bool,
+    /// CPA a give-way action aims for, and the overtaking offset \[m\].
+    pub pass_cpa_m: f64,
+    /// A give-way action begins at this predicted TCPA on the path \[s\].
+    pub give_way_tcpa_s: f64,
+    /// Smallest course change of a give-way action \[rad\].
+    pub min_turn_rad: f64,
+    /// Overtaking, return once this far ahead of the target \[m\].
+    pub overtake_clear_ahead_m: f64,
+    /// Largest rate of the heading reference \[rad/s\].
+    pub heading_rate_max_radps: f64,
+    /// Largest rate of the surge reference \[m/s^2\].
+    pub surge_rate_max_mps2: f64,
+    /// At the goal, the speed to move off from a target at \[m/s\].
+    pub loiter_speed_mps: f64,
 }
 
 impl GuidanceParams {
@@ -116,6 +139,15 @@ impl GuidanceParams {
             predict_targets: c.predict_targets,
             prediction_horizon_s: c.prediction_horizon_s,
             slide_along_hazards: c.slide_along_hazards,
+            role_release_m: c.role_release_m,
+            colreg_manoeuvres: c.colreg_manoeuvres,
+            pass_cpa_m: c.pass_cpa_m,
+            give_way_tcpa_s: c.give_way_tcpa_s,
+            min_turn_rad: c.min_turn_deg.to_radians(),
+            overtake_clear_ahead_m: c.overtake_clear_ahead_m,
+            heading_rate_max_radps: c.heading_rate_max_dps.to_radians(),
+            surge_rate_max_mps2: c.surge_rate_max_mps2,
+            loiter_speed_mps: c.loiter_speed_mps,
         }
     }
 }
@@ -225,8 +257,40 @@ pub fn repulsive_force(q: [f64; 2], q_i: [f64; 2], eta: f64, d_safe_m: f64) -> [
 struct TrackMemory {
     /// Its closest approach is behind the pair (with [`PASSED_HYSTERESIS_S`]).
     passed: bool,
+    /// When its present encounter was latched \[s\]; `None` without one.
+    encounter_since_s: Option<f64>,
+    /// The LOS course when the role was assigned: the course a stand-on ship holds \[rad\].
+    role_course_rad: f64,
+    /// The course held for a ship crossing from port while it would pass close, once held
+    /// \[rad\].
+    hold_course_rad: Option<f64>,
     /// The stand-on action for it, from the moment it began (rule 17(b)).
     stand_on: Option<StandOnAction>,
+    /// How far the give-way action for it has got.
+    give_way: GiveWayStage,
+    /// Overtaking it: +1 on its starboard side, -1 on its port side, once chosen.
+    overtake_side: Option<f64>,
+}
+
+/// The give-way action for one encounter.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+enum GiveWayStage {
+    /// Not (yet) needed: it passes clear on the path, or is not close enough in time.
+    #[default]
+    Idle,
+    /// The boat is acting for it.
+    Acting,
+    /// Passed and clear: no more action for this encounter.
+    Cleared,
+}
+
+/// The give-way manoeuvre under way, for every ship it is for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GiveWayManoeuvre {
+    /// The course held when it began \[rad\].
+    course_held_rad: f64,
+    /// The heading and speed chosen and the starboard turn they make, once chosen.
+    chosen: Option<(Manoeuvre, f64)>,
 }
 
 /// A stand-on action under way.
@@ -238,13 +302,6 @@ struct StandOnAction {
     chosen: Option<Manoeuvre>,
 }
 
-/// A heading and a speed to sail.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Manoeuvre {
-    heading_rad: f64,
-    surge_mps: f64,
-}
-
 /// The potential-field guidance with its COLREG latch and the side it rounds a hazard on.
 #[derive(Debug, Clone, Default)]
 pub struct Guidance {
@@ -254,6 +311,10 @@ pub struct Guidance {
     memory: std::collections::BTreeMap<u32, TrackMemory>,
     /// +1 (clockwise) or -1 while sliding round a hazard the path leads into.
     slide_side: Option<f64>,
+    /// The give-way manoeuvre under way.
+    manoeuvre: Option<GiveWayManoeuvre>,
+    /// The rates of the reference.
+    limiter: RateLimiter,
 }
 
 /// A passed target counts as a threat again only when its closest approach is this far ahead
@@ -334,6 +395,11 @@ struct Assessed {
     reach_m: f64,
     /// The course held by the stand-on action for it, if one is under way \[rad\].
     stand_on_course_rad: Option<f64>,
+    /// The own ship gives way to it with a planned manoeuvre (its field acts only in close
+    /// quarters).
+    give_way: bool,
+    /// The give-way manoeuvre under way is for it.
+    in_manoeuvre: bool,
 }
 
 impl Assessed {
@@ -384,9 +450,11 @@ impl Guidance {
             colregs: ColregTracker::new(
                 ClassifierLimits::default(),
                 params.colreg_range_m,
-                params.r_safety_m,
+                params.role_release_m,
             ),
             slide_side: None,
+            manoeuvre: None,
+            limiter: RateLimiter::default(),
         }
     }
 
@@ -425,19 +493,51 @@ impl Guidance {
         self.colregs.retain(|id| tracks.iter().any(|t| t.id == id));
         self.memory
             .retain(|id, _| tracks.iter().any(|t| t.id == *id));
-        let assessed: Vec<Assessed> = tracks.iter().map(|t| self.assess(&input, t)).collect();
+        let mut assessed: Vec<Assessed> = tracks.iter().map(|t| self.assess(&input, t)).collect();
+        let planned = self.plan(&input, &mut assessed, grounding_points);
+        let held = match planned {
+            Some(_) => None,
+            None => self.stand_on_course(&input, &assessed),
+        };
+        // The fields blend around the planned manoeuvre (or the course a stand-on ship holds)
+        // as the paper's blend around LOS.
+        let nominal = planned.or(held).map_or(input, |m| StepInput {
+            psi_los_rad: m.heading_rad,
+            u_sp_mps: m.surge_mps,
+            ..input
+        });
         let field = self.field(own.position, &assessed, grounding_points);
-        let mode = self.choose_mode(&field);
-        let (heading_des_rad, surge_des_mps, d_min_m) = self.shape(&input, mode, &field, &assessed);
-        let r_safety = self.params.r_safety_m;
+        let field_mode = self.choose_mode(&field);
+        let (heading, surge, mut d_min_m) = self.shape(&nominal, field_mode, &field, &assessed);
+        let mode = match (field_mode, planned) {
+            (Mode::PathFollowing, Some(_)) => {
+                d_min_m = assessed
+                    .iter()
+                    .filter(|a| a.in_manoeuvre)
+                    .map(|a| a.prediction.range_m)
+                    .fold(field.ground_m, f64::min);
+                Mode::CollisionAvoidance
+            }
+            (m, _) => m,
+        };
+        let p = self.params;
+        let (heading_des_rad, surge_des_mps) = self.limiter.limit(
+            t_s,
+            heading,
+            surge,
+            p.heading_rate_max_radps,
+            p.surge_rate_max_mps2,
+        );
+        let r_safety = p.r_safety_m;
         let encounters = assessed
             .iter()
             .map(|a| EncounterStatus {
                 track_id: a.track.id,
                 mmsi: a.track.mmsi,
                 situation: a.situation,
-                acting: mode == Mode::CollisionAvoidance
-                    && a.blend_distance_m(r_safety) <= r_safety,
+                acting: a.in_manoeuvre
+                    || (field_mode == Mode::CollisionAvoidance
+                        && a.blend_distance_m(r_safety) <= r_safety),
                 range_m: a.prediction.range_m,
                 dcpa_m: a.prediction.dcpa_m,
                 tcpa_s: signed_tcpa(a.prediction.rel, a.prediction.v_rel),
@@ -471,15 +571,36 @@ impl Guidance {
             active: !passed,
             reach_m: p.r_safety_m,
             stand_on_course_rad: None,
+            give_way: false,
+            in_manoeuvre: false,
         };
         if p.colregs {
             let own_k = kinematics(input.own.position, input.own.velocity);
             let target_k = kinematics(t.position, t.velocity);
-            if let Some(e) = self.colregs.update(input.t_s, t.id, &own_k, &target_k) {
+            let encounter = self.colregs.update(input.t_s, t.id, &own_k, &target_k);
+            let memory = self.memory.entry(t.id).or_default();
+            if memory.encounter_since_s != encounter.map(|e| e.since_s) {
+                // A new encounter (or none): its role, the course when it was assigned, and
+                // nothing done for it yet.
+                *memory = TrackMemory {
+                    passed: memory.passed,
+                    encounter_since_s: encounter.map(|e| e.since_s),
+                    role_course_rad: input.psi_los_rad,
+                    ..Default::default()
+                };
+            }
+            if let Some(e) = encounter {
                 a.situation = Some(e.situation);
                 a.reach_m = p.give_way_range_m.max(p.r_safety_m);
-                if e.situation.role() == Role::StandOn {
-                    self.stand_on_latch(input, &mut a);
+                match e.situation.role() {
+                    Role::StandOn => self.stand_on_latch(input, &mut a),
+                    Role::GiveWay if self.plans_manoeuvres() => {
+                        // The planned action gives way; the field only in close quarters.
+                        a.give_way = true;
+                        a.reach_m = p.r_safety_m;
+                        a.active &= prediction.dcpa_m < p.min_cpa_m;
+                    }
+                    Role::GiveWay => {}
                 }
             }
         }
@@ -505,6 +626,202 @@ impl Guidance {
                 prediction.tcpa_s <= 0.0
             };
         memory.passed
+    }
+
+    /// Whether give-way actions are planned ([`manoeuvre`]): with COLREG roles, predictions
+    /// and `colreg_manoeuvres` on.
+    fn plans_manoeuvres(&self) -> bool {
+        let p = self.params;
+        p.colregs && p.predict_targets && p.colreg_manoeuvres
+    }
+
+    /// The speed plan, or at the goal (a plan of 0) the speed to move off at \[m/s\].
+    fn speed_plan(&self, input: &StepInput) -> f64 {
+        if input.u_sp_mps > 0.0 {
+            input.u_sp_mps
+        } else {
+            self.params.loiter_speed_mps
+        }
+    }
+
+    /// The give-way manoeuvre, if one is needed (see [`manoeuvre`]), and which ships it is
+    /// for (their `in_manoeuvre`).
+    ///
+    /// An encounter the boat gives way to needs action once, on the path (LOS course and
+    /// speed plan), its predicted CPA is below `pass_cpa_m` at a TCPA of at most
+    /// `give_way_tcpa_s`: a ship that passes clear gets none. The action lasts until the pair
+    /// has passed and resuming the path passes it at `pass_cpa_m` (or opens the range), or,
+    /// overtaking, until the boat is `overtake_clear_ahead_m` ahead of it; then the encounter
+    /// is done, and the boat returns to its path at the reference's rates. Overtaking alone,
+    /// the boat runs on a line parallel to the target's course at `pass_cpa_m` on its
+    /// starboard side (its port side when already well over there); otherwise it turns to
+    /// starboard ([`plan_give_way`]), holding the plan while it still passes every ship it
+    /// is for at [`HOLD_FRACTION`] of the clearance and every other ship at `min_cpa_m`.
+    fn plan(
+        &mut self,
+        input: &StepInput,
+        assessed: &mut [Assessed],
+        grounding_points: &[[f64; 2]],
+    ) -> Option<Manoeuvre> {
+        if !self.plans_manoeuvres() {
+            return None;
+        }
+        let p = self.params;
+        let path = Manoeuvre {
+            heading_rad: input.psi_los_rad,
+            surge_mps: input.u_sp_mps,
+        };
+        let (mut threats, mut others) = (Vec::new(), Vec::new());
+        for (i, a) in assessed.iter().enumerate() {
+            let c = Constraint {
+                rel: a.prediction.rel,
+                velocity: a.track.velocity,
+                clearance_m: p.pass_cpa_m,
+            };
+            let Some(situation) = a.situation else {
+                continue;
+            };
+            let memory = self.memory.entry(a.track.id).or_default();
+            let other = Constraint {
+                clearance_m: p.min_cpa_m,
+                ..c
+            };
+            if !a.give_way {
+                if !memory.passed {
+                    others.push(other);
+                }
+                continue;
+            }
+            let overtaking = situation == Situation::Overtaking;
+            match memory.give_way {
+                GiveWayStage::Cleared => continue,
+                GiveWayStage::Acting => {
+                    let done = if overtaking {
+                        offset_from_target(c.rel, c.velocity).0 >= p.overtake_clear_ahead_m
+                    } else {
+                        signed_tcpa(a.prediction.rel, a.prediction.v_rel) <= 0.0
+                            && c.cleared_by(&path, 1.0)
+                    };
+                    if done {
+                        memory.give_way = GiveWayStage::Cleared;
+                        continue;
+                    }
+                }
+                GiveWayStage::Idle => {
+                    let (tcpa, dcpa) = c.cpa_under(&path);
+                    if !(tcpa > 0.0 && tcpa <= p.give_way_tcpa_s && dcpa < p.pass_cpa_m) {
+                        others.push(other);
+                        continue;
+                    }
+                    memory.give_way = GiveWayStage::Acting;
+                }
+            }
+            threats.push((i, c, overtaking));
+        }
+        if threats.is_empty() {
+            self.manoeuvre = None;
+            return None;
+        }
+        for (i, _, _) in &threats {
+            assessed[*i].in_manoeuvre = true;
+        }
+        let u_plan = self.speed_plan(input);
+        // The course held: LOS, or the present course where that is further to starboard
+        // (off the path LOS points back across it): the action turns to starboard of both.
+        let course_held_rad = starboard_most(input.psi_los_rad, course_of(input.own.velocity));
+        let state = self.manoeuvre.get_or_insert(GiveWayManoeuvre {
+            course_held_rad,
+            chosen: None,
+        });
+        if threats.iter().all(|t| t.2) {
+            let (i, c, _) = threats
+                .iter()
+                .min_by(|a, b| {
+                    assessed[a.0]
+                        .prediction
+                        .range_m
+                        .total_cmp(&assessed[b.0].prediction.range_m)
+                })
+                .copied()?;
+            let memory = self.memory.entry(assessed[i].track.id).or_default();
+            let side = *memory.overtake_side.get_or_insert_with(|| {
+                let (_, across) = offset_from_target(c.rel, c.velocity);
+                if across < -0.5 * p.pass_cpa_m {
+                    -1.0
+                } else {
+                    1.0
+                }
+            });
+            return Some(Manoeuvre {
+                heading_rad: overtake_heading(
+                    c.rel,
+                    c.velocity,
+                    side,
+                    p.pass_cpa_m,
+                    OVERTAKE_LOOKAHEAD_M,
+                ),
+                surge_mps: u_plan,
+            });
+        }
+        let give_way: Vec<Constraint> = threats.iter().map(|t| t.1).collect();
+        let held = state.chosen.filter(|(m, _)| {
+            give_way.iter().all(|c| c.cleared_by(m, HOLD_FRACTION))
+                && others.iter().all(|c| c.cleared_by(m, 1.0))
+        });
+        let (m, turn) = held.unwrap_or_else(|| {
+            plan_give_way(&GiveWayPlan {
+                course_held_rad: state.course_held_rad,
+                speed_mps: u_plan,
+                min_turn_rad: p.min_turn_rad,
+                turned_rad: state.chosen.map_or(0.0, |c| c.1),
+                give_way: &give_way,
+                others: &others,
+                hazards: Hazards {
+                    own_position: input.own.position,
+                    points: grounding_points,
+                    look_ahead_s: HAZARD_LOOK_AHEAD_S,
+                    margin_m: p.r_grounding_m / 3.0,
+                },
+            })
+        });
+        state.chosen = Some((m, turn));
+        Some(m)
+    }
+
+    /// Rule 17(a): while a ship crossing from port would pass closer than `pass_cpa_m` on the
+    /// course held since its role was assigned, the boat keeps that course (and its speed
+    /// plan) instead of following LOS, which may turn it towards the ship (back to the path
+    /// after an earlier action, say). `None` when no such ship is met, or one is acted on.
+    fn stand_on_course(&mut self, input: &StepInput, assessed: &[Assessed]) -> Option<Manoeuvre> {
+        if !self.plans_manoeuvres() || input.u_sp_mps <= 0.0 {
+            return None;
+        }
+        let p = self.params;
+        let own_course = course_of(input.own.velocity);
+        assessed
+            .iter()
+            .filter(|a| a.situation == Some(Situation::CrossingStandOn) && !a.active)
+            .filter_map(|a| {
+                let memory = self.memory.get_mut(&a.track.id)?;
+                let course = memory
+                    .hold_course_rad
+                    .unwrap_or_else(|| starboard_most(memory.role_course_rad, own_course));
+                let hold = Manoeuvre {
+                    heading_rad: course,
+                    surge_mps: input.u_sp_mps,
+                };
+                let c = Constraint {
+                    rel: a.prediction.rel,
+                    velocity: a.track.velocity,
+                    clearance_m: p.pass_cpa_m,
+                };
+                let (tcpa, dcpa) = c.cpa_under(&hold);
+                let risk = !memory.passed && tcpa > 0.0 && dcpa < p.pass_cpa_m;
+                memory.hold_course_rad = risk.then_some(course);
+                risk.then_some((tcpa, hold))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, hold)| hold)
     }
 
     /// Rule 17: a stand-on target exerts no field until it must be acted on (within
@@ -536,11 +853,18 @@ impl Guidance {
             None => {
                 a.active &= pr.range_m <= p.stand_on_act_range_m && pr.dcpa_m < p.min_cpa_m;
                 if a.active {
+                    // Rule 17: the course held is the one when the role was assigned, not
+                    // the LOS course of the moment (off the path it points back across it),
+                    // or the present course where that is further to starboard: the action
+                    // never turns to port (rule 17(c)).
+                    let held = memory.hold_course_rad.unwrap_or_else(|| {
+                        starboard_most(memory.role_course_rad, course_of(input.own.velocity))
+                    });
                     memory.stand_on = Some(StandOnAction {
-                        course_held_rad: input.psi_los_rad,
+                        course_held_rad: held,
                         chosen: None,
                     });
-                    a.stand_on_course_rad = Some(input.psi_los_rad);
+                    a.stand_on_course_rad = Some(held);
                 }
             }
         }
@@ -647,7 +971,10 @@ impl Guidance {
     fn avoidance_reference(&self, input: &StepInput, field: &Field, a: &Assessed) -> (f64, f64) {
         let p = self.params;
         let w = 1.0 - field.closest_blend_m / p.r_safety_m;
-        let u_safety = if a.situation == Some(Situation::Overtaking) {
+        let u_safety = if input.u_sp_mps <= 0.0 {
+            // At the goal: move off along the field instead of waiting to be run into.
+            p.loiter_speed_mps
+        } else if a.situation == Some(Situation::Overtaking) {
             input.u_sp_mps
         } else {
             p.u_safety_fraction * input.u_sp_mps
@@ -673,7 +1000,7 @@ impl Guidance {
     /// it between a slowdown and a turn.
     fn stand_on_reference(&mut self, input: &StepInput, a: &Assessed, held: f64) -> (f64, f64) {
         let p = self.params;
-        let u_sp = input.u_sp_mps;
+        let u_sp = self.speed_plan(input);
         let (speeds, max_tcpa_s) = if a.situation == Some(Situation::CrossingStandOn) {
             (
                 STAND_ON_SPEED_FRACTIONS.map(|f| f * u_sp),
@@ -756,6 +1083,17 @@ pub fn slide_heading(
     let rel = (1.0 - w) * phi_side + w * tilt_rad;
     (wrap_pi(alpha_rad + side * rel), Some(side))
 }
+
+/// A give-way plan is held while it still passes every ship it is for at this fraction of
+/// `pass_cpa_m`: planned afresh at every step, noise on the tracks would swing it about.
+const HOLD_FRACTION: f64 = 0.75;
+
+/// Overtaking, the boat approaches the line at the lateral offset over this distance \[m\]
+/// (about 20 boat lengths: from the path, a 45 deg turn at most).
+const OVERTAKE_LOOKAHEAD_M: f64 = 200.0;
+
+/// A planned manoeuvre keeps off the nearby hazards over this look-ahead \[s\].
+const HAZARD_LOOK_AHEAD_S: f64 = 60.0;
 
 /// The stand-on ship acts for a clearance of this many `min_cpa_m` (150 m by default, between
 /// the literature's minimum CPA of 100 m and its preferred 190 m for small craft).
@@ -840,6 +1178,20 @@ pub fn stand_on_action(
     match cheapest {
         Some((_, heading, u)) => (heading, u),
         None => (widest.1, widest.2),
+    }
+}
+
+/// Course over ground of a velocity (N, E) \[rad\].
+fn course_of(velocity: [f64; 2]) -> f64 {
+    velocity[1].atan2(velocity[0])
+}
+
+/// Of two courses, the one further clockwise (to starboard) of the other.
+fn starboard_most(a: f64, b: f64) -> f64 {
+    if wrap_pi(b - a) > 0.0 {
+        b
+    } else {
+        a
     }
 }
 

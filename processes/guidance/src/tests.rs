@@ -291,7 +291,11 @@ fn near_a_hazard_the_path_leads_into_the_boat_slides_along_it() {
 
 #[test]
 fn the_side_is_latched_while_rounding_a_hazard() {
-    let mut g = Guidance::new(GuidanceParams::default());
+    // The latch itself, one second apart: without the reference's rate limit.
+    let mut g = Guidance::new(GuidanceParams {
+        heading_rate_max_radps: 10.0,
+        ..Default::default()
+    });
     // A shore point ahead and to port: the boat turns to starboard.
     let out = g.step(0.0, &own_north(0.0), NORTH, 7.0, &[], &[[60.0, -20.0]]);
     assert_eq!(out.mode, Mode::AntiGrounding);
