@@ -20,8 +20,20 @@
 //! - `weight_mu` = |F| normalised by the field of one obstacle at `r_safety`, clamped to \[0, 1\]
 //!   (with eta = 1 and metres, |F| is ~1e-6 at 100 m and useless as a raw weight).
 //!
+//! The steps of [`Guidance::step`]: classify and predict every track (`assess`), plan the
+//! COLREG manoeuvre (`plan`), sum the fields (`field`), choose the mode (`choose_mode`), shape
+//! the reference (`shape`) and bound its rates ([`manoeuvre::RateLimiter`]).
+//!
 //! Beyond the paper, each with an off switch ([`GuidanceParams::colregs`],
-//! [`GuidanceParams::predict_targets`]):
+//! [`GuidanceParams::colreg_manoeuvres`], [`GuidanceParams::predict_targets`]):
+//! - Planned give-way manoeuvres ([`manoeuvre`], DECISIONS.md "Guidance: planned COLREG
+//!   manoeuvres around the paper's fields"): a ship the boat gives way to gets a readily
+//!   apparent starboard action early, from its predicted CPA and TCPA on the path, held until
+//!   passed and clear; overtaking runs at a lateral offset. The fields blend around that
+//!   course as the paper's blend around LOS; the give-way target's own field then acts only
+//!   in close quarters. The paragraph on give-way targets below is the behaviour without it.
+//! - The reference moves at bounded rates (`heading_rate_max_radps`, `surge_rate_max_mps2`),
+//!   so that mode changes blend.
 //! - COLREG roles ([`colreg`]): a stand-on target (crossing from port, being overtaken) exerts
 //!   no field until it is within `stand_on_act_range_m` on a predicted CPA below `min_cpa_m`
 //!   (rule 17: keep course and speed until the give-way ship is not acting); a give-way target
