@@ -480,8 +480,9 @@ impl Guidance {
     ///
     /// Every grounding point within `d_safe` repels; the closest decides the anti-grounding
     /// blend. Non-finite tracks or points are ignored. The steps, in order: classify and
-    /// predict every track ([`Self::assess`]), sum the fields ([`Self::field`]), choose the
-    /// mode ([`Self::choose_mode`]) and shape the reference ([`Self::shape`]).
+    /// predict every track (`assess`), plan the COLREG manoeuvre (`plan`), sum the fields
+    /// (`field`), choose the mode (`choose_mode`), shape the reference (`shape`) and bound its
+    /// rates.
     pub fn step(
         &mut self,
         t_s: f64,
