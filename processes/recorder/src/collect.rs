@@ -8,8 +8,8 @@ use fairway_runfiles::summary::{HelmSummary, ProcessHealth};
 use fairway_scenario::Scenario;
 use fairway_types::{
     AppliedForces, ColregStatus, ControlCommand, ControllerKind, DisturbanceEstimate,
-    GuidanceReference, Heartbeat, HelmDecision, HelmSource, NmpcStatus, ProcessRole,
-    SampleHeader, TargetShips, TrackList, TrueDisturbance, VesselStateSample, AGE_NEVER_NS,
+    GuidanceReference, Heartbeat, HelmDecision, HelmSource, NmpcStatus, ProcessRole, SampleHeader,
+    TargetShips, TrackList, TrueDisturbance, VesselStateSample, AGE_NEVER_NS,
 };
 use std::collections::BTreeMap;
 
