@@ -82,9 +82,10 @@ pub struct Summary {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faults: Option<Vec<FaultRecord>>,
     /// The run spent time degraded: the configured controller was not in charge (the baseline
-    /// stood in for the NMPC, or a minimum-risk condition, in the helm or the plant), a consumer
-    /// rejected or found stale inputs, or the supervisor gave up on a process and the run went
-    /// on without it. `None` in files from before it.
+    /// stood in for the NMPC, or a minimum-risk condition, in the helm or the plant), the helm
+    /// refused or found stale proposals, or the supervisor gave up on a process and the run went
+    /// on without it. Stale inputs that changed no one in charge are counted per process
+    /// (`stale_samples`), not here. `None` in files from before it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub degraded: Option<bool>,
     /// How the manoeuvres looked: the reference's continuity, the yaw, the turns in COLREG

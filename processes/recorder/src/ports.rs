@@ -349,10 +349,6 @@ fn write_outputs(
         controller_stats::observer_summary(&collector.estimates, &collector.true_disturbance);
     let track_lists = collector.track_lists.clone();
     let helm = collector.helm_summary();
-    let stale_inputs = collector
-        .health()
-        .values()
-        .any(|p| p.stale_samples.unwrap_or(0) > 0);
     let degraded = helm.map(|h| {
         let primary = if scenario.controller.kind == fairway_scenario::ControllerName::Pid {
             h.baseline_s
@@ -361,11 +357,7 @@ fn write_outputs(
         };
         // Any time with anything but the configured controller in charge.
         let others = h.nmpc_s + h.baseline_s + h.mrc_s - primary;
-        others > 0.0
-            || h.plant_mrc_s > 0.0
-            || h.rejected_proposals > 0
-            || h.stale_events > 0
-            || stale_inputs
+        others > 0.0 || h.plant_mrc_s > 0.0 || h.rejected_proposals > 0 || h.stale_events > 0
     });
     let (mut run, processes) = collector.finish(wall_time_s, completed);
     let tracking = crate::tracking_stats::tracking_summary(&track_lists, &run.targets);
