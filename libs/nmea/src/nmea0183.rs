@@ -34,7 +34,7 @@
 //! within +-100 %. Out-of-range is [`NmeaError::OutOfRange`].
 //!
 //! ```
-//! use fairway_bridge::nmea0183::{parse, encode, Frame, Sentence, Hdt};
+//! use fairway_nmea::nmea0183::{parse, encode, Frame, Sentence, Hdt};
 //! let line = encode(*b"HE", &Sentence::Hdt(Hdt { heading_deg: 274.5 }));
 //! assert_eq!(line, "$HEHDT,274.50,T*1B\r\n");
 //! let Ok(Frame::Sentence(t, Sentence::Hdt(h))) = parse(line.as_bytes()) else { panic!() };
