@@ -59,17 +59,10 @@ fn seconds_of_day(iso: &str) -> f64 {
     p[0] * 3600.0 + p[1] * 60.0 + p[2]
 }
 
-fn angle_diff_deg(a: f64, b: f64) -> f64 {
-    ((a - b + 540.0).rem_euclid(360.0) - 180.0).abs()
-}
-
-#[test]
-fn gpsd_reads_the_emulator_and_matches_its_truth() {
-    require("gpsd", "-V");
-    require("gpspipe", "-V");
-    let dir = out_dir("gpsd");
-    let (nmea_port, cmd_port, ctl_port) = (free_udp_port(), free_udp_port(), free_tcp_port());
-    let _gpsd = Reaped(
+/// A private gpsd (its own control port and socket, never the system's 2947) reading NMEA
+/// datagrams on `nmea_port`, once it listens on `ctl_port`.
+fn start_gpsd(dir: &std::path::Path, nmea_port: u16, ctl_port: u16) -> Reaped {
+    let gpsd = Reaped(
         Command::new("gpsd")
             .args(["-N", "-n", "-S", &ctl_port.to_string(), "-F"])
             .arg(dir.join("gpsd.sock"))
@@ -87,6 +80,20 @@ fn gpsd_reads_the_emulator_and_matches_its_truth() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
+    gpsd
+}
+
+fn angle_diff_deg(a: f64, b: f64) -> f64 {
+    ((a - b + 540.0).rem_euclid(360.0) - 180.0).abs()
+}
+
+#[test]
+fn gpsd_reads_the_emulator_and_matches_its_truth() {
+    require("gpsd", "-V");
+    require("gpspipe", "-V");
+    let dir = out_dir("gpsd");
+    let (nmea_port, cmd_port, ctl_port) = (free_udp_port(), free_udp_port(), free_tcp_port());
+    let _gpsd = start_gpsd(&dir, nmea_port, ctl_port);
     let mut pipe = Reaped(
         Command::new("gpspipe")
             .args(["-w", &format!("127.0.0.1:{ctl_port}")])
@@ -241,24 +248,7 @@ fn bridge_reads_gpsd_json_and_commands_the_emulator() {
     require("gpsd", "-V");
     let dir = out_dir("bridge-gpsd");
     let (nmea_port, cmd_port, ctl_port) = (free_udp_port(), free_udp_port(), free_tcp_port());
-    let _gpsd = Reaped(
-        Command::new("gpsd")
-            .args(["-N", "-n", "-S", &ctl_port.to_string(), "-F"])
-            .arg(dir.join("gpsd.sock"))
-            .arg(format!("udp://127.0.0.1:{nmea_port}"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("cannot start gpsd"),
-    );
-    let up = Instant::now();
-    while TcpStream::connect(("127.0.0.1", ctl_port)).is_err() {
-        assert!(
-            up.elapsed() < Duration::from_secs(10),
-            "gpsd never listened"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let _gpsd = start_gpsd(&dir, nmea_port, ctl_port);
     let emulator = Command::new(bin_dir().join("fairway-boat-emulator"))
         .args(["--nmea-to", &format!("127.0.0.1:{nmea_port}")])
         .args(["--command-port", &cmd_port.to_string()])

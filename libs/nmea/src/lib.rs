@@ -110,6 +110,48 @@ pub struct DecodeStats {
     pub malformed: MalformedCounts,
 }
 
+impl DecodeStats {
+    /// The counters' bookkeeping: every line lands in exactly one of them. `Err` names the
+    /// identity that does not hold (a decoder bug), with the counters.
+    ///
+    /// # Errors
+    /// The first identity that fails.
+    pub fn check_bookkeeping(&self) -> Result<(), String> {
+        let m = &self.malformed;
+        let identities = [
+            (
+                "lines = blank or comment + not AIS + AIS sentences",
+                self.lines,
+                self.blank_or_comment + self.not_ais + self.ais_sentences,
+            ),
+            (
+                "AIS sentences = single-part messages + fragments + checksum, syntax and sequence errors",
+                self.ais_sentences,
+                (self.messages - self.multipart_messages)
+                    + self.fragments
+                    + m.checksum
+                    + m.syntax
+                    + m.fragment_sequence,
+            ),
+            (
+                "messages = positions + no position + outside the zone + static + other + payload and range errors",
+                self.messages,
+                self.positions
+                    + self.no_position
+                    + self.outside_zone
+                    + self.static_reports
+                    + self.other_messages
+                    + m.payload
+                    + m.position_out_of_range,
+            ),
+        ];
+        match identities.iter().find(|(_, left, right)| left != right) {
+            Some((what, left, right)) => Err(format!("{what}: {left} != {right} in {self:?}")),
+            None => Ok(()),
+        }
+    }
+}
+
 /// One decoded position report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecodedPosition {

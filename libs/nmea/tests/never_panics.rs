@@ -5,32 +5,7 @@ use fairway_nmea::{AisDecoder, DecodeStats, UtmZone};
 use proptest::prelude::*;
 
 fn consistent(s: &DecodeStats, pending: u64) {
-    let m = &s.malformed;
-    assert_eq!(
-        s.lines,
-        s.blank_or_comment + s.not_ais + s.ais_sentences,
-        "{s:?}"
-    );
-    assert_eq!(
-        s.ais_sentences,
-        (s.messages - s.multipart_messages)
-            + s.fragments
-            + m.checksum
-            + m.syntax
-            + m.fragment_sequence,
-        "{s:?}"
-    );
-    assert_eq!(
-        s.messages,
-        s.positions
-            + s.no_position
-            + s.outside_zone
-            + s.static_reports
-            + s.other_messages
-            + m.payload
-            + m.position_out_of_range,
-        "{s:?}"
-    );
+    s.check_bookkeeping().unwrap_or_else(|e| panic!("{e}"));
     // Every stored fragment completed a message, was given up, or still waits.
     let stored = s.fragments - s.multipart_messages;
     assert!(

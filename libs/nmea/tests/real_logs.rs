@@ -92,31 +92,8 @@ fn text_counts(bytes: &[u8]) -> (u64, u64) {
 fn assert_consistent(name: &str, d: &Decoded) {
     let s = &d.stats;
     let m = &s.malformed;
-    assert_eq!(
-        s.lines,
-        s.blank_or_comment + s.not_ais + s.ais_sentences,
-        "{name}: {s:?}"
-    );
-    assert_eq!(
-        s.ais_sentences,
-        (s.messages - s.multipart_messages)
-            + s.fragments
-            + m.checksum
-            + m.syntax
-            + m.fragment_sequence,
-        "{name}: {s:?}"
-    );
-    assert_eq!(
-        s.messages,
-        s.positions
-            + s.no_position
-            + s.outside_zone
-            + s.static_reports
-            + s.other_messages
-            + m.payload
-            + m.position_out_of_range,
-        "{name}: {s:?}"
-    );
+    s.check_bookkeeping()
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
     assert_eq!(
         s.messages - m.payload,
         s.messages_by_type.values().sum::<u64>()
